@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.22)
+project(mjbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MJBENCH_WERROR "Treat warnings as errors" OFF)
+# MuJoCo 2.2's GL loader picks the first backend it finds in the process, so a binary links
+# exactly one of them (platform.md): OSMesa works everywhere, EGL pays only on a GPU.
+set(MJBENCH_GL "osmesa" CACHE STRING "Off-screen GL backend: osmesa or egl")
+set_property(CACHE MJBENCH_GL PROPERTY STRINGS osmesa egl)
+
+add_compile_options(-Wall -Wextra)
+if(MJBENCH_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# Debian's mujocoConfig.cmake points at qhull headers that are not installed (and not needed):
+# find the library and header directly.
+find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+add_library(mjbench_mujoco INTERFACE)
+target_link_libraries(mjbench_mujoco INTERFACE ${MUJOCO_LIBRARY})
+target_include_directories(mjbench_mujoco INTERFACE ${MUJOCO_INCLUDE_DIR})
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+if(MJBENCH_GL STREQUAL "egl")
+  pkg_check_modules(GLBACKEND REQUIRED IMPORTED_TARGET egl)
+elseif(MJBENCH_GL STREQUAL "osmesa")
+  pkg_check_modules(GLBACKEND REQUIRED IMPORTED_TARGET osmesa)
+else()
+  message(FATAL_ERROR "MJBENCH_GL='${MJBENCH_GL}': expected osmesa or egl")
+endif()
+
+# Where the project's own assets live; binaries also accept MJBENCH_ASSETS at run time.
+set(MJBENCH_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
+
+add_subdirectory(sim)
+add_subdirectory(cli)
+add_subdirectory(bench)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

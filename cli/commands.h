@@ -1,0 +1,10 @@
+// Subcommands of the mjbench CLI. Each Add*Command registers its flags and its callback.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace mjbench::cli {
+
+void AddRenderCommand(CLI::App& app);
+
+}  // namespace mjbench::cli

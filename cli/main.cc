@@ -1,0 +1,27 @@
+// mjbench: RLBench-style manipulation benchmarks on MuJoCo.
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mjbench: RLBench-style keyframe manipulation benchmarks on MuJoCo, headless"};
+  app.require_subcommand(1);
+  mjbench::cli::AddRenderCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "mjbench: %s (see mjbench --help)\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mjbench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
