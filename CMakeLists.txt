@@ -46,6 +46,7 @@ endif()
 set(MJBENCH_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 add_subdirectory(sim)
+add_subdirectory(planner)
 add_subdirectory(cli)
 add_subdirectory(bench)
 

@@ -1,0 +1,1 @@
+# planner library: IK, collision checking (FCL), motion planning (OMPL), execution.

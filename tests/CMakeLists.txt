@@ -1,0 +1,14 @@
+include(GoogleTest)
+
+# mjbench_test(NAME SOURCE LIBS...): one GoogleTest binary per source, registered with ctest.
+function(mjbench_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE MJBENCH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+mjbench_test(sim_scene_test sim_scene_test.cc mjbench_sim)
+mjbench_test(sim_render_test sim_render_test.cc mjbench_sim)
+# planner tests
+# task tests
