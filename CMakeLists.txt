@@ -16,6 +16,11 @@ set(MJBENCH_GL "osmesa" CACHE STRING "Off-screen GL backend: osmesa or egl")
 set_property(CACHE MJBENCH_GL PROPERTY STRINGS osmesa egl)
 
 add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports std::string members of default-constructed aggregates as "maybe uninitialized"
+  # at -O2 (a known false positive in libstdc++'s SSO code); it would make -Werror builds fail.
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(MJBENCH_WERROR)
   add_compile_options(-Werror)
 endif()

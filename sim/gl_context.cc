@@ -1,5 +1,7 @@
 #include "sim/gl_context.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 #include <vector>
 
@@ -61,6 +63,9 @@ struct GlContext::Impl {
 };
 
 GlContext::GlContext(int width, int height) : impl_(std::make_unique<Impl>()) {
+  // llvmpipe's raster threads cost more than they save on 128 px images and would oversubscribe
+  // the cores that parallel workers use; rasterise in the calling thread unless the user chose.
+  setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   impl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
   if (impl_->context == nullptr) throw std::runtime_error("OSMesa: context creation failed");
   // MuJoCo renders into its own framebuffer object; the window buffer only needs to exist.

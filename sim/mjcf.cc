@@ -175,7 +175,8 @@ std::string MjcfDocument::ToXml() const {
      << "    <global" << Attr("offwidth", std::to_string(o.offscreen_width))
      << Attr("offheight", std::to_string(o.offscreen_height)) << "/>\n"
      << "    <quality" << Attr("shadowsize", std::to_string(o.shadowsize))
-     << Attr("offsamples", std::to_string(o.offsamples)) << "/>\n"
+     << Attr("offsamples", std::to_string(o.offsamples)) << Attr("numslices", std::to_string(o.numslices))
+     << Attr("numstacks", std::to_string(o.numstacks)) << Attr("numquads", std::to_string(o.numquads)) << "/>\n"
      << "    <map" << Attr("znear", Num(o.znear / o.extent)) << Attr("zfar", Num(o.zfar / o.extent))
      << "/>\n"
      << "    <headlight" << Attr("ambient", A(o.headlight_ambient)) << Attr("diffuse", A(o.headlight_diffuse))

@@ -19,6 +19,17 @@ using Vec3 = Eigen::Vector3d;
 using Quat = Eigen::Quaterniond;  // Eigen stores xyzw; MJCF is written wxyz.
 using Rgba = std::array<double, 4>;
 
+// Contact classes, as contype/conaffinity bits. Two geoms touch when (contype1 & conaffinity2) or
+// (contype2 & conaffinity1) is non-zero. Objects touch everything; the robot touches objects but not
+// itself; fixtures (floor, walls, table) touch objects and only the robot's hand and fingers: the
+// arm's links never need table contact (the planner keeps them clear) and skipping those pairs
+// halves the physics cost, because a large table box's bounding sphere overlaps every link.
+namespace contact {
+constexpr int kObject = 1;
+constexpr int kRobot = 2;
+constexpr int kFixture = 4;
+}  // namespace contact
+
 enum class GeomType { kPlane, kSphere, kCapsule, kEllipsoid, kCylinder, kBox, kMesh };
 
 struct Geom {
@@ -31,8 +42,8 @@ struct Geom {
   std::string material;  // overrides rgba when set
   std::string mesh;      // for kMesh
   int group = 0;         // 0-2 visible, 3 collision-only (hidden in renders)
-  int contype = 1;
-  int conaffinity = 1;
+  int contype = contact::kObject;
+  int conaffinity = contact::kObject | contact::kRobot;
   Vec3 friction = Vec3(1.0, 0.005, 0.0001);
   std::optional<double> mass;     // otherwise density gives the mass
   double density = 1000.0;
@@ -172,6 +183,12 @@ struct ModelOptions {
   int offscreen_height = 128;
   int shadowsize = 0;
   int offsamples = 0;
+  // Tessellation of spheres, cylinders and capsules. Software GL spends its time on vertices:
+  // MuJoCo's defaults (28 slices, 16 stacks) make a 128 px observation ~3x slower than these,
+  // with no visible difference at that size. The pretty profile restores the defaults.
+  int numslices = 12;
+  int numstacks = 6;
+  int numquads = 1;
   double extent = 2.0;  // fixed so near/far planes do not depend on what a task adds
   Vec3 center = Vec3(0, 0, 1);
   double znear = 0.01;  // metres

@@ -20,21 +20,24 @@ Renderer::Renderer(const Scene& scene, RenderOptions options) : scene_(scene), o
   mjr_defaultContext(&context_);
   mjv_defaultOption(&vopt_);
   mjv_defaultCamera(&vcam_);
-  // The pretty profile (videos) turns on shadows and anti-aliasing through a model copy-free
-  // route: shadow size and samples are read from the model at context creation.
+  // The pretty profile (figures, videos) turns on shadows, anti-aliasing and MuJoCo's default
+  // tessellation. Those quality settings are read from the model only while the render context
+  // is made, so they are swapped in for that call and restored.
   mjModel* mm = const_cast<mjModel*>(m);
-  const int saved_shadow = mm->vis.quality.shadowsize, saved_samples = mm->vis.quality.offsamples;
+  const auto saved_quality = mm->vis.quality;
   if (options_.profile == RenderProfile::kPretty) {
     mm->vis.quality.shadowsize = 2048;
     mm->vis.quality.offsamples = 4;
+    mm->vis.quality.numslices = 28;
+    mm->vis.quality.numstacks = 16;
+    mm->vis.quality.numquads = 4;
   }
   RunGuarded([&] {
     mjv_makeScene(m, &vscene_, 4000);
     mjr_makeContext(m, &context_, mjFONTSCALE_50);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   });
-  mm->vis.quality.shadowsize = saved_shadow;
-  mm->vis.quality.offsamples = saved_samples;
+  mm->vis.quality = saved_quality;
   if (context_.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("the off-screen framebuffer is not available");
   vscene_.flags[mjRND_SHADOW] = options_.profile == RenderProfile::kPretty ? 1 : 0;
   vscene_.flags[mjRND_SKYBOX] = 0;

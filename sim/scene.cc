@@ -39,8 +39,8 @@ Geom StaticBox(const std::string& name, const Vec3& half, const Vec3& pos, const
   g.size = half;
   g.pos = pos;
   g.rgba = rgba;
-  g.contype = 1;
-  g.conaffinity = 3;  // objects (1) and robot (2) both touch the fixtures
+  g.contype = contact::kFixture;
+  g.conaffinity = contact::kObject;
   return g;
 }
 
@@ -107,8 +107,8 @@ void SceneBuilder::AddRoom() {
   floor.type = GeomType::kPlane;
   floor.size = Vec3(4, 4, 0.1);
   floor.material = "floor_mat";
-  floor.contype = 1;
-  floor.conaffinity = 3;
+  floor.contype = contact::kFixture;
+  floor.conaffinity = contact::kObject;
   room.geoms.push_back(floor);
   const Rgba wall = {0.82, 0.82, 0.80, 1};
   room.geoms.push_back(StaticBox("wall_back", Vec3(0.05, 3.0, 1.5), Vec3(-1.8, 0, 1.5), wall));

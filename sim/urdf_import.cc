@@ -65,6 +65,8 @@ class Importer {
     if (!model) throw std::runtime_error("URDF file '" + path_ + "' could not be parsed (see urdfdom's message above)");
     urdf::LinkConstSharedPtr root = model->getRoot();
     if (!root) throw std::runtime_error("URDF file '" + path_ + "' has no root link");
+    // A robot without the named link (an arm without a hand) touches fixtures with every link.
+    touches_fixtures_ = options_.fixture_contact_subtree.empty() || !model->getLink(options_.fixture_contact_subtree);
     robot_.name = model->getName();
     robot_.base_link = root->name;
     robot_.base = MakeBody(*root, nullptr);
@@ -118,6 +120,8 @@ class Importer {
   }
 
   Body MakeBody(const urdf::Link& link, const urdf::Joint* parent_joint) {
+    const bool touched_before = touches_fixtures_;
+    if (link.name == options_.fixture_contact_subtree) touches_fixtures_ = true;
     Body body;
     body.name = link.name;
     robot_.links.push_back(link.name);
@@ -163,9 +167,9 @@ class Importer {
       Geom g = ConvertGeometry(*c->geometry, c->origin, link.name + "_collision" + std::to_string(index++));
       g.group = 3;
       g.rgba = {0.8, 0.2, 0.2, 0.5};
-      // contype 2 / conaffinity 1: touches the world (contype 1) but never another robot geom.
-      g.contype = 2;
-      g.conaffinity = 1;
+      // Touches objects but never another robot geom; fixtures only below the fixture-contact link.
+      g.contype = contact::kRobot;
+      g.conaffinity = contact::kObject | (touches_fixtures_ ? contact::kFixture : 0);
       g.condim = 4;  // torsional friction helps pinch grasps and pushing
       body.geoms.push_back(g);
       RobotCollisionShape shape;
@@ -190,6 +194,7 @@ class Importer {
       body.children.push_back(MakeBody(*child, j.get()));
     }
     --depth_;
+    touches_fixtures_ = touched_before;
     return body;
   }
 
@@ -277,6 +282,7 @@ class Importer {
   fs::path dir_;
   RobotImportOptions options_;
   ImportedRobot robot_;
+  bool touches_fixtures_ = false;
   int depth_ = 0;
   int deepest_ = -1;
   std::string deepest_link_;

@@ -18,9 +18,15 @@ struct RobotImportOptions {
   // Servo stiffness per unit of the joint's URDF effort limit: kp = gain_per_effort * effort.
   double gain_per_effort = 50.0;
   // Joint damping as a fraction of kp (damping = kv, integrated implicitly by MuJoCo's Euler).
-  double damping_per_gain = 0.1;
+  // 0.02 s gives the Panda's joints a damping ratio near 0.8 and lets a torque-saturated joint
+  // still move at about 1 rad/s.
+  double damping_per_gain = 0.02;
   double revolute_armature = 0.1;
   double prismatic_armature = 0.01;
+  // Collision geoms of this link and its descendants also touch fixtures (table, floor, walls);
+  // the links above it touch objects only (see contact:: in mjcf.h). Empty, or a link the robot
+  // does not have: every link touches fixtures.
+  std::string fixture_contact_subtree = "panda_hand";
   // Link whose origin is the tool point; empty: the deepest link not carried by a prismatic
   // joint (for a Panda-like hand: the fixed tool frame, not a finger).
   std::string tool_link;
