@@ -1,2 +1,4 @@
 add_executable(bench_sim bench_sim.cc)
 target_link_libraries(bench_sim PRIVATE mjbench_sim)
+add_executable(bench_planner bench_planner.cc)
+target_link_libraries(bench_planner PRIVATE mjbench_planner)

@@ -2,6 +2,7 @@ add_library(mjbench_sim
   camera_frame.h
   example_scene.cc
   gl_context.cc
+  gripper.cc
   image_io.cc
   mjcf.cc
   mujoco_guard.cc

@@ -10,5 +10,6 @@ endfunction()
 
 mjbench_test(sim_scene_test sim_scene_test.cc mjbench_sim)
 mjbench_test(sim_render_test sim_render_test.cc mjbench_sim)
+mjbench_test(planner_test planner_test.cc mjbench_planner)
 # planner tests
 # task tests
