@@ -12,6 +12,7 @@ add_library(mjbench_planner
   collision.cc
   ik.cc
   motion.cc
+  scratch.cc
   trajectory.cc)
 target_include_directories(mjbench_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mjbench_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIR} ${Boost_INCLUDE_DIRS})

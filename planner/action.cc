@@ -61,8 +61,17 @@ KeyframeAction KeyframeAction::FromVector(std::span<const double> v) {
 }
 
 std::array<double, KeyframeAction::kVectorSize> KeyframeAction::ToVector() const {
-  return {position.x(),    position.y(),    position.z(),          orientation.x(),          orientation.y(),
-          orientation.z(), orientation.w(), gripper_open ? 1.0 : 0.0, ignore_collisions ? 1.0 : 0.0};
+  // w >= 0 (docs/conventions.md): q and -q are the same rotation.
+  const double s = orientation.w() < 0 ? -1.0 : 1.0;
+  return {position.x(),
+          position.y(),
+          position.z(),
+          s * orientation.x(),
+          s * orientation.y(),
+          s * orientation.z(),
+          s * orientation.w(),
+          gripper_open ? 1.0 : 0.0,
+          ignore_collisions ? 1.0 : 0.0};
 }
 
 std::string ValidateAction(const KeyframeAction& a, const sim::Bounds& bounds) {

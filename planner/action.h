@@ -48,6 +48,7 @@ struct KeyframeAction {
   // RLBench's 9 values [x, y, z, qx, qy, qz, qw, open (> 0.5), ignore_collisions (> 0.5)].
   // Throws InvalidActionError on a wrong size, a non-finite value or a non-unit quaternion.
   static KeyframeAction FromVector(std::span<const double> v);
+  // The same form, quaternion with w >= 0.
   std::array<double, kVectorSize> ToVector() const;
 };
 
@@ -55,7 +56,17 @@ struct KeyframeAction {
 // non-unit quaternion, target outside the bounds).
 std::string ValidateAction(const KeyframeAction& action, const sim::Bounds& bounds);
 
-enum class ActionStatus { kOk, kInvalidAction, kIkFailed, kPlanningFailed, kPlanningTimeout, kUnsettled, kSimulationError };
+// Outcome of an action. The first four failures happen before anything moves.
+enum class ActionStatus {
+  kOk,
+  kInvalidAction,    // malformed or outside the bounds (RLBench's InvalidActionError)
+  kIkFailed,         // no IK solution for the tool pose (RLBench's IKError)
+  kPlanningFailed,   // IK solutions all collide, or the start collides
+  kPlanningTimeout,  // RRTConnect used its iteration budget on every attempt (ConfigurationPathError)
+  kUnsettled,        // executed, but the arm had not settled at the end (blocked, pushing); the
+                     // gripper was still actuated, as RLBench would
+  kSimulationError,  // MuJoCo diverged during execution: the episode is invalid
+};
 const char* ActionStatusName(ActionStatus status);
 
 struct ActionOptions {

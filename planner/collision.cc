@@ -16,6 +16,7 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
+#include "planner/scratch.h"
 #include "sim/mujoco_guard.h"
 
 namespace mjbench::planner {
@@ -115,7 +116,7 @@ struct FclCollisionChecker::Impl {
     int body = -1;            // MuJoCo body carrying it (the hand for attached geoms)
     Eigen::Isometry3d local;  // pose in that body's frame
     std::string name;
-    int link = -1;            // index into link_bodies (robot shapes), -1 for attached geoms
+    int link = -1;            // index of its link's group (robot shapes), -1 for grasped geoms
     bool checks_world = true;
   };
   struct World {
@@ -141,17 +142,6 @@ struct FclCollisionChecker::Impl {
     std::vector<int> pairs;       // indices into self_pairs
   };
 
-  const sim::Scene& scene;
-  const mjModel* m;
-  CollisionOptions options;
-  mjData* data = nullptr;
-  Eigen::VectorXd reach;          // per arm joint: farthest robot point from its axis
-  std::vector<int> arm_joint_body;  // per arm joint: the body it moves
-  std::vector<Moving> robot;     // robot shapes (fixed set)
-  std::vector<Moving> attached;  // rebuilt per query
-  std::vector<World> world;
-  std::vector<std::pair<int, int>> self_pairs;  // indices into robot
-  std::vector<Group> groups;                    // one per link with shapes, then the grasped geoms
   // Forward kinematics of the robot's bodies only (mj_kinematics does every body and geom).
   struct FkJoint {
     bool hinge = true;  // else slide
@@ -165,28 +155,40 @@ struct FclCollisionChecker::Impl {
     Eigen::Quaterniond quat;
     std::vector<FkJoint> joints;
   };
-  std::vector<FkBody> fk;                       // robot bodies, parents first
-  std::vector<Eigen::Vector3d> body_pos;        // per body id: world frame of the last placement
-  std::vector<Eigen::Quaterniond> body_quat;
+
+  const sim::Scene& scene;
+  const mjModel* m;  // the scene's model (geometry, kinematic tree)
+  CollisionOptions options;
+  ScratchData scratch;
+  mjData* data = nullptr;
+
+  std::vector<Moving> robot;     // robot shapes (fixed set)
+  std::vector<Moving> attached;  // grasped geoms, rebuilt per query
+  std::vector<World> world;
+  std::vector<Group> groups;     // one per link with shapes, then the grasped geoms
+  std::vector<std::pair<int, int>> self_pairs;  // indices into robot
   std::vector<LinkPair> link_pairs;
-  std::vector<uint8_t> self_disabled;
-  std::vector<uint8_t> world_disabled;  // (robot + attached) x world
+  std::vector<uint8_t> self_disabled;   // per self pair: touching at the start
+  std::vector<uint8_t> world_disabled;  // (robot + attached) x world: touching at the start
+
+  std::vector<FkBody> fk;                 // robot bodies, parents first
+  std::vector<Eigen::Vector3d> body_pos;  // per body id: world frame of the last placement
+  std::vector<Eigen::Quaterniond> body_quat;
+  Eigen::VectorXd reach;                  // per arm joint: farthest moving point from its axis
+  std::vector<int> arm_joint_body;        // per arm joint: the body it moves
+
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   bool world_set = false;
 
-  Impl(const sim::Scene& s, CollisionOptions o) : scene(s), m(s.model()), options(o) {
-    sim::InstallMujocoHandlers();
-    sim::RunGuarded([this] { data = mj_makeData(m); });
+  Impl(const sim::Scene& s, CollisionOptions o) : scene(s), m(s.model()), options(o), scratch(s.model()) {
+    data = scratch.data();
     request.num_max_contacts = 1;
     request.enable_contact = false;
     request.gjk_solver_type = fcl::GST_LIBCCD;  // measured faster than GST_INDEP here on primitives
     BuildRobot();
     BuildWorld();
     BuildKinematics();
-  }
-  ~Impl() {
-    if (data != nullptr) mj_deleteData(data);
   }
 
   void BuildRobot() {
@@ -512,7 +514,8 @@ void FclCollisionChecker::SetWorld(const mjData* state, const CollisionQuery& qu
   // own frames lag its qpos by one step.
   mju_copy(s.data->qpos, state->qpos, m->nq);
   mjData* d = s.data;
-  sim::RunGuarded([m, d] { mj_kinematics(m, d); });
+  const mjModel* km = s.scratch.model();
+  sim::RunGuarded([km, d] { mj_kinematics(km, d); });
   for (int b = 0; b < m->nbody; ++b) {
     s.body_pos[b] = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * b);
     s.body_quat[b] = Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3]);

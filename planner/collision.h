@@ -19,9 +19,9 @@
 //
 // Start contacts: like RLBench, which temporarily disables the collidable shapes the arm already
 // touches before planning, pairs (robot or attached shape, world geom) that are in contact at the
-// start configuration are ignored for the rest of that query. This is finer than RLBench (which
-// disables the whole world shape), so the arm may leave a contact but not hit the same shape
-// elsewhere with another link.
+// start configuration are ignored for the rest of that query (and so are self-collision pairs
+// already touching). This is finer than RLBench (which disables the whole world shape), so the arm
+// may leave a contact but not hit the same shape elsewhere with another link.
 #pragma once
 
 #include <cstdint>

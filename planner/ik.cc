@@ -25,10 +25,8 @@ Eigen::Vector3d RotationError(const sim::Quat& to, const sim::Quat& from) {
 
 }  // namespace
 
-IkSolver::IkSolver(const sim::Scene& scene) : scene_(scene) {
-  const mjModel* m = scene.model();
-  sim::InstallMujocoHandlers();
-  sim::RunGuarded([&] { data_ = mj_makeData(m); });
+IkSolver::IkSolver(const sim::Scene& scene) : scene_(scene), scratch_(scene.model()), data_(scratch_.data()) {
+  const mjModel* m = scratch_.model();
   const sim::RobotIndex& r = scene.robot();
   const int n = static_cast<int>(r.arm_joints.size());
   lower_.resize(n);
@@ -45,12 +43,8 @@ IkSolver::IkSolver(const sim::Scene& scene) : scene_(scene) {
   jacr_.resize(3, m->nv);
 }
 
-IkSolver::~IkSolver() {
-  if (data_ != nullptr) mj_deleteData(data_);
-}
-
 void IkSolver::SetArm(const Eigen::VectorXd& q) {
-  const mjModel* m = scene_.model();
+  const mjModel* m = scratch_.model();
   const sim::RobotIndex& r = scene_.robot();
   for (size_t i = 0; i < r.arm_qpos.size(); ++i) data_->qpos[r.arm_qpos[i]] = q[static_cast<Eigen::Index>(i)];
   mjData* d = data_;
@@ -80,7 +74,7 @@ void IkSolver::PoseError(const sim::Pose& target, const sim::Pose& pose, double*
 }
 
 bool IkSolver::SolveFrom(const sim::Pose& target, Eigen::VectorXd& q, const IkOptions& options) {
-  const mjModel* m = scene_.model();
+  const mjModel* m = scratch_.model();
   const sim::RobotIndex& r = scene_.robot();
   const int n = dof();
   const int site = scene_.robot().tool_site;
@@ -140,7 +134,7 @@ IkResult IkSolver::Solve(const sim::Pose& target, const Eigen::VectorXd& current
       bool duplicate = false;
       for (const Eigen::VectorXd& s : result.solutions) duplicate |= (s - q).cwiseAbs().maxCoeff() < 1e-3;
       if (!duplicate) result.solutions.push_back(q);
-      if (static_cast<int>(result.solutions.size()) >= std::max(1, options.wanted_solutions)) break;
+      if (attempt == 0 || static_cast<int>(result.solutions.size()) >= std::max(1, options.wanted_solutions)) break;
     } else if (result.solutions.empty()) {
       double p, o;
       PoseError(target, ToolPose(q), &p, &o);

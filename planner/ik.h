@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <mujoco/mujoco.h>
 
+#include "planner/scratch.h"
 #include "sim/simulation.h"
 
 namespace mjbench::planner {
@@ -22,7 +23,9 @@ struct IkOptions {
   double orientation_tolerance_deg = 1.0;
   int max_iterations = 100;               // per seed
   int restarts = 40;                      // random seeds tried after the current configuration
-  int wanted_solutions = 1;               // stop once this many distinct solutions were found
+  // When the solve from the current configuration fails, restarts go on until this many distinct
+  // solutions were found (or the restarts run out) and the nearest is returned.
+  int wanted_solutions = 3;
   double damping = 0.02;                  // DLS damping (lambda, in the units of the error)
   double max_step = 0.4;                  // largest joint step per iteration (rad, Euclidean norm)
 };
@@ -43,7 +46,6 @@ using ConfigurationFilter = std::function<bool(const Eigen::VectorXd&)>;
 class IkSolver {
  public:
   explicit IkSolver(const sim::Scene& scene);
-  ~IkSolver();
   IkSolver(const IkSolver&) = delete;
   IkSolver& operator=(const IkSolver&) = delete;
 
@@ -56,7 +58,8 @@ class IkSolver {
   sim::Pose ToolPose(const Eigen::VectorXd& q);
 
   // Solves from `current` first, then from up to options.restarts configurations drawn from
-  // sim::Rng(seed). Returns the accepted solution nearest `current` (Euclidean joint distance).
+  // sim::Rng(seed). Returns the accepted solution nearest `current` (Euclidean joint distance);
+  // a solution reached from `current` itself is taken as the nearest without further restarts.
   IkResult Solve(const sim::Pose& target, const Eigen::VectorXd& current, const IkOptions& options, uint64_t seed,
                  const ConfigurationFilter& accept = {});
 
@@ -70,7 +73,8 @@ class IkSolver {
   void SetArm(const Eigen::VectorXd& q);
 
   const sim::Scene& scene_;
-  mjData* data_ = nullptr;
+  ScratchData scratch_;
+  mjData* data_;
   Eigen::VectorXd lower_, upper_;
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp_, jacr_;  // 3 x nv, as MuJoCo writes them
 };

@@ -79,34 +79,26 @@ bool Gripper::StepTicks(int ticks, const StepCallback& callback) {
   return false;
 }
 
-bool Gripper::StepUntil(const std::function<bool()>& done, const StepCallback& callback) {
-  const double tick = options_.steps_per_tick * sim_.timestep();
-  const int max_ticks = std::max(1, static_cast<int>(std::ceil(options_.timeout_s / tick)));
-  for (int t = 0; t < max_ticks; ++t) {
-    sim_.Step(options_.steps_per_tick);
-    if (callback && callback(sim_)) return true;
-    if (done()) return false;
+bool Gripper::MoveFingers(double opening, const StepCallback& callback) {
+  const RobotIndex& r = sim_.scene().robot();
+  const int dof = sim_.model()->jnt_dofadr[r.gripper_joints.front()];
+  sim_.SetGripperTarget(opening);
+  const double start = sim_.time();
+  const int steps = std::max(1, options_.steps_per_tick);
+  int step = 0;
+  while (sim_.time() - start < options_.timeout_s) {
+    sim_.Step(1);
+    if (++step % steps == 0 && callback && callback(sim_)) return true;
+    // Reached, or stopped by contact (a grasped object, an obstacle).
+    if (std::abs(sim_.FingerOpening() - opening) < 1e-3) break;
+    if (sim_.time() - start >= options_.stall_after_s && std::abs(sim_.data()->qvel[dof]) < options_.stall_speed) break;
   }
   return false;
 }
 
 bool Gripper::Close(const StepCallback& callback) {
   if (!sim_.has_gripper()) return false;
-  const double tick = options_.steps_per_tick * sim_.timestep();
-  sim_.SetGripperTarget(0.0);
-  double previous = sim_.FingerOpening();
-  int ticks = 0;
-  const bool stopped = StepUntil(
-      [&] {
-        const double now = sim_.FingerOpening();
-        const double speed = std::abs(now - previous) / tick;
-        previous = now;
-        ++ticks;
-        // The first tick only accelerates the fingers; after it a slow finger has hit something.
-        return now < 1e-3 || (ticks >= 2 && speed < options_.stall_speed);
-      },
-      callback);
-  if (stopped) return true;
+  if (MoveFingers(0.0, callback)) return true;
   for (int body : BodiesBetweenFingers()) Attach(body);
   return false;
 }
@@ -114,21 +106,7 @@ bool Gripper::Close(const StepCallback& callback) {
 bool Gripper::Open(const StepCallback& callback) {
   if (!sim_.has_gripper()) return false;
   ReleaseAll();
-  const double width = sim_.scene().robot().gripper_open_width;
-  const double tick = options_.steps_per_tick * sim_.timestep();
-  sim_.SetGripperTarget(width);
-  double previous = sim_.FingerOpening();
-  int ticks = 0;
-  const bool stopped = StepUntil(
-      [&] {
-        const double now = sim_.FingerOpening();
-        const double speed = std::abs(now - previous) / tick;
-        previous = now;
-        ++ticks;
-        return now > 0.99 * width || (ticks >= 2 && speed < options_.stall_speed);
-      },
-      callback);
-  if (stopped) return true;
+  if (MoveFingers(sim_.scene().robot().gripper_open_width, callback)) return true;
   return StepTicks(options_.drop_ticks, callback);
 }
 

@@ -24,7 +24,8 @@ struct GripperOptions {
   int steps_per_tick = 25;      // physics steps per control tick (RLBench: 50 ms at 2 ms steps)
   double timeout_s = 2.0;       // sim time allowed for the fingers to close or open
   int drop_ticks = 10;          // ticks stepped after opening (RLBench "allow objects to drop")
-  double stall_speed = 0.005;   // finger speed (m/s) below which closing fingers count as stopped
+  double stall_speed = 0.005;   // finger speed (m/s) below which moving fingers count as stopped
+  double stall_after_s = 0.1;   // ... once they have had this long to get going
   double open_fraction = 0.9;   // IsOpen(): opening above this fraction of the full width
   double proximity_margin = 0.003;  // metres added around the gap between the finger pads
 };
@@ -57,8 +58,9 @@ class Gripper {
   std::vector<int> GraspedBodies() const;
 
  private:
-  // Steps one tick at a time until done() or the timeout; true if the callback asked to stop.
-  bool StepUntil(const std::function<bool()>& done, const StepCallback& callback);
+  // Drives the leader finger towards `opening` until it is within 1 mm of it, or stalls, or the
+  // timeout; true if the callback asked to stop.
+  bool MoveFingers(double opening, const StepCallback& callback);
   bool StepTicks(int ticks, const StepCallback& callback);
 
   Simulation& sim_;

@@ -228,6 +228,41 @@ TEST(PlannerTest, GraspLiftAndDropBox) {
   EXPECT_LT((landed - box_at).head<2>().norm(), 0.03);
 }
 
+// Only graspable bodies between the finger pads are attached.
+TEST(PlannerTest, GripperAttachesOnlyWhatIsBetweenThePads) {
+  const double half = 0.025;
+  const Vec3 box_at(0.35, 0.1, sim::TableGeometry::kTopZ + half);
+  auto scene = BuildScene({FreeBox("box", box_at, Vec3::Constant(half), 0.1)}, {"box"});
+  const int box = scene->BodyId("box");
+  sim::Simulation sim(*scene);
+  sim::Gripper gripper(sim);
+  IkSolver ik(*scene);
+  auto place_tool = [&](const Vec3& p) {
+    sim.ResetHome();
+    gripper.ReleaseAll();
+    const IkResult r = ik.Solve({p, kDown}, sim.ArmPositions(), IkOptions(), 2);
+    ASSERT_TRUE(r.converged);
+    sim.SetArmPositions(r.q);
+  };
+  // Beside the box (the pads are 2 cm wide along x): closing finds nothing to hold.
+  place_tool(box_at + Vec3(0.05, 0, 0));
+  EXPECT_TRUE(gripper.IsOpen());
+  EXPECT_FALSE(gripper.Close());
+  EXPECT_TRUE(gripper.NothingGrasped());
+  EXPECT_LT(sim.FingerOpening(), 1e-3) << "nothing stopped the fingers";
+  EXPECT_FALSE(gripper.IsOpen());
+  // Around it: attached, and the fingers stop on the box's faces.
+  place_tool(box_at);
+  EXPECT_EQ(gripper.BodiesBetweenFingers(), std::vector<int>{box});
+  EXPECT_FALSE(gripper.Close());
+  EXPECT_TRUE(gripper.Grasped(box));
+  const std::array<double, 2> fingers = sim.FingerPositions();
+  EXPECT_NEAR(fingers[0] + fingers[1], 2 * half, 4e-3) << "the pads should rest on the box's faces";
+  EXPECT_FALSE(gripper.Open());
+  EXPECT_TRUE(gripper.NothingGrasped());
+  EXPECT_TRUE(gripper.IsOpen());
+}
+
 // (f) With collisions ignored, the arm pushes an object.
 TEST(PlannerTest, IgnoringCollisionsPushesObject) {
   const double half = 0.03;
@@ -299,6 +334,35 @@ TEST(PlannerTest, FailedActionsLeaveTheWorldUntouched) {
   EXPECT_EQ(in_wall.status, ActionStatus::kPlanningFailed) << in_wall.message;
   EXPECT_NE(in_wall.message.find("wall"), std::string::npos) << in_wall.message;
   EXPECT_EQ(Snapshot(sim), before);
+}
+
+// The control-tick callback can end an action early; the gripper is then left alone.
+TEST(PlannerTest, CallbackStopsTheActionEarly) {
+  auto scene = BuildScene({});
+  sim::Simulation sim(*scene);
+  ActionExecutor executor(*scene);
+  int calls = 0;
+  const ActionResult r = executor.Execute(sim, Action(Vec3(0.3, 0.2, 1.0), kDown, false, false),
+                                          [&](const sim::Simulation&) { return ++calls == 3; });
+  EXPECT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.stopped_early);
+  EXPECT_EQ(calls, 3);
+  EXPECT_NEAR(r.sim_seconds, 3 * 25 * sim.timestep(), 1e-9);
+  EXPECT_TRUE(sim::Gripper(sim).IsOpen()) << "the gripper should not have closed";
+}
+
+// RLBench's fallback (off by default): a failed collision-aware plan is retried ignoring collisions.
+TEST(PlannerTest, RetryIgnoringCollisionsIsOptional) {
+  WallWorld w;
+  sim::Simulation sim(*w.scene);
+  ActionExecutor executor(*w.scene);
+  const KeyframeAction into_wall = Action(Vec3(0.35, 0.0, sim::TableGeometry::kTopZ + 0.25), kDown, true, false);
+  EXPECT_EQ(executor.Execute(sim, into_wall).status, ActionStatus::kPlanningFailed);
+  executor.options().retry_ignoring_collisions = true;
+  const ActionResult r = executor.Execute(sim, into_wall);
+  EXPECT_TRUE(r.collisions_ignored);
+  EXPECT_TRUE(r.straight_path);
+  EXPECT_GT(r.sim_seconds, 0.0);
 }
 
 TEST(PlannerTest, KeyframeActionVectorForm) {
