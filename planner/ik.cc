@@ -83,12 +83,22 @@ bool IkSolver::SolveFrom(const sim::Pose& target, Eigen::VectorXd& q, const IkOp
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
   Eigen::Matrix<double, 6, 1> e;
   q = q.cwiseMax(lower_).cwiseMin(upper_);
+  double best = 1e300;
+  int best_at = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
     const sim::Pose pose = ToolPose(q);
     const Eigen::Vector3d ep = target.position - pose.position;
     const Eigen::Vector3d er = RotationError(target.orientation, pose.orientation);
     if (ep.norm() <= options.position_tolerance && er.norm() <= orientation_tolerance) return true;
     if (it == options.max_iterations) break;
+    // Give up on a seed that stopped improving (stuck on a limit or a singularity).
+    const double error = ep.norm() / options.position_tolerance + er.norm() / orientation_tolerance;
+    if (error < 0.99 * best) {
+      best = error;
+      best_at = it;
+    } else if (it - best_at >= options.stall_iterations) {
+      break;
+    }
     // Far from the target the linearisation is poor: take bounded task-space steps.
     e.head<3>() = ep.norm() > 0.1 ? Eigen::Vector3d(ep * (0.1 / ep.norm())) : ep;
     e.tail<3>() = er.norm() > 0.5 ? Eigen::Vector3d(er * (0.5 / er.norm())) : er;

@@ -22,6 +22,7 @@ struct IkOptions {
   double position_tolerance = 1e-3;       // metres
   double orientation_tolerance_deg = 1.0;
   int max_iterations = 100;               // per seed
+  int stall_iterations = 15;              // a seed is dropped after this many without progress
   int restarts = 40;                      // random seeds tried after the current configuration
   // When the solve from the current configuration fails, restarts go on until this many distinct
   // solutions were found (or the restarts run out) and the nearest is returned.

@@ -3,9 +3,12 @@
 // asserted on the executed MuJoCo state, not only on the planner's own models.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "planner/action.h"
