@@ -514,6 +514,9 @@ void FclCollisionChecker::SetWorld(const mjData* state, const CollisionQuery& qu
   // own frames lag its qpos by one step.
   mju_copy(s.data->qpos, state->qpos, m->nq);
   mjData* d = s.data;
+  // Static bodies may have moved in the scene's model since the copy was made (a task base is
+  // placed per episode): bring their poses over.
+  s.scratch.SyncPlacement(m);
   const mjModel* km = s.scratch.model();
   sim::RunGuarded([km, d] { mj_kinematics(km, d); });
   for (int b = 0; b < m->nbody; ++b) {

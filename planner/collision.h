@@ -4,7 +4,9 @@
 // World: every geom of the compiled model that can touch the robot (by MuJoCo's contype /
 // conaffinity rule against the robot's collision geoms) and is not on a robot link; boxes,
 // spheres, capsules, cylinders, ellipsoids, planes (as half-spaces) and meshes (as BVHs of the
-// compiled mesh). World geoms stay where the state given to SetWorld() has them.
+// compiled mesh). World geoms stay where the state given to SetWorld() has them: shapes and sizes
+// are read when the checker is built, placements (qpos, and body / geom poses in the model, which
+// tasks write for static bodies) at every SetWorld().
 //
 // Robot: the collision shapes of ImportedRobot, placed by forward kinematics (mj_kinematics on a
 // private mjData). Links that no arm joint moves (the base) are not checked against the world.

@@ -18,6 +18,13 @@ ScratchData::ScratchData(const mjModel* model) {
   });
 }
 
+void ScratchData::SyncPlacement(const mjModel* source) {
+  mju_copy(model_->body_pos, source->body_pos, 3 * source->nbody);
+  mju_copy(model_->body_quat, source->body_quat, 4 * source->nbody);
+  mju_copy(model_->geom_pos, source->geom_pos, 3 * source->ngeom);
+  mju_copy(model_->geom_quat, source->geom_quat, 4 * source->ngeom);
+}
+
 ScratchData::~ScratchData() {
   if (data_ != nullptr) mj_deleteData(data_);
   if (model_ != nullptr) mj_deleteModel(model_);

@@ -17,6 +17,9 @@ class ScratchData {
   ScratchData& operator=(const ScratchData&) = delete;
 
   const mjModel* model() const { return model_; }
+  // Copies the body and geom placements (body_pos/quat, geom_pos/quat) from the model the copy
+  // was made of: tasks place static bodies per episode by writing them in the scene's model.
+  void SyncPlacement(const mjModel* source);
   mjData* data() { return data_; }
   const mjData* data() const { return data_; }
 

@@ -485,6 +485,22 @@ TEST(PlannerTest, CheckerSeesEveryGeomTypeAndSelfCollision) {
     checker.SetWorld(sim.data(), query);
     EXPECT_TRUE(checker.IsCollisionFree(r.q)) << checker.DescribeCollision(r.q);
   }
+  // Static bodies placed by writing the model (as tasks do per episode) are seen where they are.
+  {
+    const IkResult r = ik.Solve({centers[0], kDown}, sim.ArmPositions(), IkOptions(), 0);
+    ASSERT_TRUE(r.converged);
+    CollisionQuery query;
+    query.ignore_start_contacts = false;
+    checker.SetWorld(sim.data(), query);
+    EXPECT_FALSE(checker.IsCollisionFree(r.q));
+    const int body = scene->BodyId("obstacle0");
+    scene->mutable_model()->body_pos[3 * body + 2] += 0.5;
+    sim.Forward();
+    checker.SetWorld(sim.data(), query);
+    EXPECT_TRUE(checker.IsCollisionFree(r.q)) << checker.DescribeCollision(r.q);
+    scene->mutable_model()->body_pos[3 * body + 2] -= 0.5;
+    sim.Forward();
+  }
   // Some random configurations fold the arm onto itself.
   checker.SetWorld(sim.data());
   sim::Rng rng(11);
