@@ -6,5 +6,7 @@
 namespace mjbench::cli {
 
 void AddRenderCommand(CLI::App& app);
+void AddTasksCommand(CLI::App& app);
+void AddDemosCommand(CLI::App& app);
 
 }  // namespace mjbench::cli

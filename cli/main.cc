@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   CLI::App app{"mjbench: RLBench-style keyframe manipulation benchmarks on MuJoCo, headless"};
   app.require_subcommand(1);
   mjbench::cli::AddRenderCommand(app);
+  mjbench::cli::AddTasksCommand(app);
+  mjbench::cli::AddDemosCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

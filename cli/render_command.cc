@@ -15,12 +15,16 @@
 #include "sim/observation.h"
 #include "sim/renderer.h"
 #include "sim/simulation.h"
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
 
 namespace mjbench::cli {
 namespace {
 
 struct RenderArgs {
   std::string out;
+  std::string task;  // empty: the example scene
+  int variation = 0;
   std::vector<std::string> cameras = sim::AllCameraNames();
   int size = 128;
   uint64_t seed = 0;
@@ -48,10 +52,24 @@ void RunRender(const RenderArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   sim::SceneOptions options;
   options.image_width = options.image_height = args.size;
-  sim::SceneBuilder builder(options);
-  sim::AddExampleBlocks(builder, args.seed);
-  std::unique_ptr<sim::Scene> scene = builder.Build();
-  sim::Simulation simulation(*scene);
+  std::unique_ptr<sim::Scene> example_scene;
+  std::unique_ptr<sim::Simulation> example_sim;
+  std::unique_ptr<tasks::TaskWorld> world;
+  if (args.task.empty()) {
+    sim::SceneBuilder builder(options);
+    sim::AddExampleBlocks(builder, args.seed);
+    example_scene = builder.Build();
+    example_sim = std::make_unique<sim::Simulation>(*example_scene);
+  } else {
+    tasks::TaskWorldOptions world_options;
+    world_options.scene = options;
+    world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(args.task), world_options);
+    world->Reset(args.variation, args.seed);
+    std::printf("%s, variation %d, seed %llu: \"%s\"\n", args.task.c_str(), args.variation,
+                static_cast<unsigned long long>(args.seed), world->Instructions().at(0).c_str());
+  }
+  const sim::Scene* scene = world ? &world->scene() : example_scene.get();
+  sim::Simulation& simulation = world ? world->sim() : *example_sim;
   sim::RenderOptions render_options;
   render_options.cameras = args.cameras;
   render_options.profile = args.pretty ? sim::RenderProfile::kPretty : sim::RenderProfile::kFast;
@@ -87,6 +105,8 @@ void AddRenderCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--size", args->size, "Image width and height in pixels")->check(CLI::Range(16, 2048));
   cmd->add_option("--seed", args->seed, "Seed for the object placement");
+  cmd->add_option("--task", args->task, "Render this task's initial scene instead of the example scene");
+  cmd->add_option("--variation", args->variation, "Task variation")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--pretty", args->pretty, "Shadows and anti-aliasing (slow on software GL)");
   cmd->callback([args] { RunRender(*args); });
 }

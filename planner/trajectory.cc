@@ -7,9 +7,9 @@
 namespace mjbench::planner {
 
 JointTrajectory JointTrajectory::FromPath(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
-                                          double max_acceleration, double corner_angle) {
+                                          double max_acceleration, double corner_jump) {
   if (path.empty()) throw std::invalid_argument("JointTrajectory: empty path");
-  if (!(max_acceleration > 0) || (max_velocity.array() <= 0).any()) {
+  if (!(max_acceleration > 0) || (max_velocity.array() <= 0).any() || !(corner_jump >= 0)) {
     throw std::invalid_argument("JointTrajectory: velocity and acceleration limits must be positive");
   }
   JointTrajectory traj;
@@ -19,59 +19,68 @@ JointTrajectory JointTrajectory::FromPath(const std::vector<Eigen::VectorXd>& pa
     if ((path[i] - traj.waypoints_.back()).norm() > 1e-9) traj.waypoints_.push_back(path[i]);
   }
   const std::vector<Eigen::VectorXd>& w = traj.waypoints_;
-  const int segments = static_cast<int>(w.size()) - 1;
-  const double cos_corner = std::cos(corner_angle);
+  const int n = static_cast<int>(w.size()) - 1;
+  if (n == 0) return traj;
+
+  // Per segment: direction, and the path speed and acceleration that keep every joint in limits.
+  std::vector<double> vmax(n), amax(n);
+  for (int i = 0; i < n; ++i) {
+    Segment seg;
+    const Eigen::VectorXd d = w[i + 1] - w[i];
+    seg.length = d.norm();
+    seg.direction = d / seg.length;
+    vmax[i] = amax[i] = 1e300;
+    for (int j = 0; j < d.size(); ++j) {
+      const double c = std::abs(seg.direction[j]);
+      if (c < 1e-12) continue;
+      vmax[i] = std::min(vmax[i], max_velocity[j] / c);
+      amax[i] = std::min(amax[i], max_acceleration / c);
+    }
+    seg.acceleration = amax[i];
+    traj.segments_.push_back(std::move(seg));
+  }
+  // Junction speeds: bounded by both segments' speed limits and by the velocity jump allowed
+  // for the turn (|v (d1 - d0)| <= corner_jump), then by what acceleration can reach.
+  std::vector<double> v(n + 1, 0.0);
+  for (int i = 1; i < n; ++i) {
+    const double turn = (traj.segments_[i].direction - traj.segments_[i - 1].direction).norm();
+    v[i] = std::min({vmax[i - 1], vmax[i], turn > 1e-12 ? corner_jump / turn : 1e300});
+  }
+  for (int i = 1; i <= n; ++i) {
+    v[i] = std::min(v[i], std::sqrt(v[i - 1] * v[i - 1] + 2 * amax[i - 1] * traj.segments_[i - 1].length));
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    v[i] = std::min(v[i], std::sqrt(v[i + 1] * v[i + 1] + 2 * amax[i] * traj.segments_[i].length));
+  }
   double t = 0.0;
-  int first = 0;
-  while (first < segments) {
-    // Grow the run while the direction turns by less than the corner angle.
-    int last = first + 1;
-    Eigen::VectorXd dir;
-    double speed = 1e300, accel = 1e300;
-    Run run;
-    run.first = first;
-    run.s.push_back(0.0);
-    while (true) {
-      const Eigen::VectorXd seg = w[last] - w[last - 1];
-      const double len = seg.norm();
-      dir = seg / len;
-      for (int j = 0; j < dir.size(); ++j) {
-        const double a = std::abs(dir[j]);
-        if (a < 1e-12) continue;
-        speed = std::min(speed, max_velocity[j] / a);
-        accel = std::min(accel, max_acceleration / a);
-      }
-      run.s.push_back(run.s.back() + len);
-      if (last == segments) break;
-      const Eigen::VectorXd next = (w[last + 1] - w[last]).normalized();
-      if (next.dot(dir) < cos_corner) break;
-      ++last;
-    }
-    run.last = last;
-    run.length = run.s.back();
-    run.acceleration = accel;
-    // Trapezoid (or triangle when the run is too short to reach the speed limit).
-    if (run.length <= speed * speed / accel) {
-      run.accel_time = std::sqrt(run.length / accel);
-      run.cruise_time = 0.0;
-      run.peak_speed = accel * run.accel_time;
-    } else {
-      run.accel_time = speed / accel;
-      run.cruise_time = (run.length - speed * speed / accel) / speed;
-      run.peak_speed = speed;
-    }
-    run.t0 = t;
-    t += 2 * run.accel_time + run.cruise_time;
-    traj.runs_.push_back(std::move(run));
-    first = last;
+  for (int i = 0; i < n; ++i) {
+    Segment& seg = traj.segments_[i];
+    const double a = seg.acceleration, L = seg.length;
+    seg.v0 = v[i];
+    seg.v1 = v[i + 1];
+    // Peak speed of the trapezoid (a triangle when the segment is too short for vmax).
+    seg.peak = std::min(vmax[i], std::sqrt(std::max(0.0, (2 * a * L + seg.v0 * seg.v0 + seg.v1 * seg.v1) / 2)));
+    seg.peak = std::max({seg.peak, seg.v0, seg.v1});
+    seg.accel_time = (seg.peak - seg.v0) / a;
+    seg.decel_time = (seg.peak - seg.v1) / a;
+    const double ramps = (seg.peak * seg.peak - seg.v0 * seg.v0 + seg.peak * seg.peak - seg.v1 * seg.v1) / (2 * a);
+    seg.cruise_time = std::max(0.0, L - ramps) / seg.peak;
+    seg.t0 = t;
+    t += seg.accel_time + seg.cruise_time + seg.decel_time;
   }
   traj.duration_ = t;
   return traj;
 }
 
+double JointTrajectory::WaypointTime(int i) const {
+  if (i <= 0 || segments_.empty()) return 0.0;
+  if (i >= static_cast<int>(segments_.size())) return duration_;
+  return segments_[i].t0;
+}
+
 void JointTrajectory::Sample(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd) const {
   const Eigen::Index n = waypoints_.front().size();
-  if (runs_.empty() || t <= 0.0) {
+  if (segments_.empty() || t <= 0.0) {
     *q = waypoints_.front();
     *qd = Eigen::VectorXd::Zero(n);
     return;
@@ -81,35 +90,27 @@ void JointTrajectory::Sample(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd) 
     *qd = Eigen::VectorXd::Zero(n);
     return;
   }
-  // The run containing t (runs are few: linear search from the end).
-  size_t k = runs_.size() - 1;
-  while (k > 0 && runs_[k].t0 > t) --k;
-  const Run& r = runs_[k];
-  const double tau = t - r.t0;
-  const double ta = r.accel_time, tc = r.cruise_time, a = r.acceleration, v = r.peak_speed;
+  // The segment containing t.
+  const auto it = std::upper_bound(segments_.begin(), segments_.end(), t,
+                                   [](double value, const Segment& s) { return value < s.t0; });
+  const size_t k = static_cast<size_t>(std::max<std::ptrdiff_t>(0, (it - segments_.begin()) - 1));
+  const Segment& g = segments_[k];
+  const double tau = t - g.t0, a = g.acceleration;
   double s, sd;
-  if (tau < ta) {
-    s = 0.5 * a * tau * tau;
-    sd = a * tau;
-  } else if (tau < ta + tc) {
-    s = 0.5 * a * ta * ta + v * (tau - ta);
-    sd = v;
+  if (tau < g.accel_time) {
+    s = g.v0 * tau + 0.5 * a * tau * tau;
+    sd = g.v0 + a * tau;
+  } else if (tau < g.accel_time + g.cruise_time) {
+    s = g.v0 * g.accel_time + 0.5 * a * g.accel_time * g.accel_time + g.peak * (tau - g.accel_time);
+    sd = g.peak;
   } else {
-    const double rem = std::max(0.0, 2 * ta + tc - tau);
-    s = r.length - 0.5 * a * rem * rem;
-    sd = a * rem;
+    const double rem = std::max(0.0, g.accel_time + g.cruise_time + g.decel_time - tau);
+    s = g.length - (g.v1 * rem + 0.5 * a * rem * rem);
+    sd = g.v1 + a * rem;
   }
-  s = std::clamp(s, 0.0, r.length);
-  // Segment of the run containing s.
-  const auto it = std::upper_bound(r.s.begin(), r.s.end(), s);
-  int seg = static_cast<int>(it - r.s.begin()) - 1;
-  seg = std::clamp(seg, 0, r.last - r.first - 1);
-  const Eigen::VectorXd& a0 = waypoints_[r.first + seg];
-  const Eigen::VectorXd& a1 = waypoints_[r.first + seg + 1];
-  const double len = r.s[seg + 1] - r.s[seg];
-  const Eigen::VectorXd dir = (a1 - a0) / len;
-  *q = a0 + (s - r.s[seg]) * dir;
-  *qd = sd * dir;
+  s = std::clamp(s, 0.0, g.length);
+  *q = waypoints_[k] + s * g.direction;
+  *qd = sd * g.direction;
 }
 
 TrackingResult TrackTrajectory(sim::Simulation& sim, const JointTrajectory& trajectory, const TrackingOptions& options,

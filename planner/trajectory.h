@@ -13,38 +13,39 @@ namespace mjbench::planner {
 
 // A joint path timed within per-joint velocity limits and one acceleration limit.
 //
-// Consecutive segments whose directions differ by less than `corner_angle` form a run that is
-// traversed with one trapezoidal speed profile along its arc length (a densely sampled Cartesian
-// line stays smooth); the arm comes to rest at the corners between runs. Every joint reaches its
-// waypoints at the same time (the profile is synchronised across joints).
+// The path is traversed without stopping at its waypoints, as RLBench's path following does:
+// each segment has a trapezoidal speed profile between junction speeds, and at a junction the
+// joint velocity vector may change direction by a bounded jump (corner_jump, rad/s), which the
+// servos absorb within millimetres. Junction speeds come from a forward-backward pass so that
+// the acceleration limit holds within every segment; the path starts and ends at rest. Every
+// joint reaches its waypoints at the same time.
 class JointTrajectory {
  public:
   JointTrajectory() = default;
   // path: at least one waypoint; max_velocity: one positive value per joint.
   static JointTrajectory FromPath(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
-                                  double max_acceleration, double corner_angle = 0.15);
+                                  double max_acceleration, double corner_jump = 0.3);
 
   double duration() const { return duration_; }
   const std::vector<Eigen::VectorXd>& waypoints() const { return waypoints_; }
-  int runs() const { return static_cast<int>(runs_.size()); }
+  int segments() const { return static_cast<int>(segments_.size()); }
+  // Time at which waypoint i is passed.
+  double WaypointTime(int i) const;
   // Position and velocity at time t (clamped to [0, duration]).
   void Sample(double t, Eigen::VectorXd* q, Eigen::VectorXd* qd) const;
 
  private:
-  struct Run {
-    double t0 = 0.0;       // start time
-    double length = 0.0;   // arc length (joint-space Euclidean)
-    double accel_time = 0.0;
-    double cruise_time = 0.0;
-    double peak_speed = 0.0;
+  struct Segment {
+    double t0 = 0.0;      // start time
+    double length = 0.0;  // joint-space Euclidean length
+    double v0 = 0.0, v1 = 0.0, peak = 0.0;  // path speeds: start, end, cruise
     double acceleration = 0.0;
-    int first = 0;         // waypoint indices first..last
-    int last = 0;
-    std::vector<double> s;  // arc length at each waypoint of the run, from 0
+    double accel_time = 0.0, cruise_time = 0.0, decel_time = 0.0;
+    Eigen::VectorXd direction;
   };
 
   std::vector<Eigen::VectorXd> waypoints_;
-  std::vector<Run> runs_;
+  std::vector<Segment> segments_;
   double duration_ = 0.0;
 };
 

@@ -169,7 +169,9 @@ std::string MjcfDocument::ToXml() const {
   os << "  <option" << Attr("timestep", Num(o.timestep)) << Attr("integrator", o.integrator)
      << Attr("cone", o.cone) << Attr("iterations", std::to_string(o.iterations))
      << Attr("gravity", V3(o.gravity)) << "/>\n";
-  os << "  <size njmax=\"2000\" nconmax=\"500\"/>\n";
+  // Constraint memory is allocated per mjData (MuJoCo 2.2 has no dynamic arena): enough rows for
+  // a cluttered task, small enough that a world is cheap to create.
+  os << "  <size njmax=\"800\" nconmax=\"200\"/>\n";
   os << "  <statistic" << Attr("extent", Num(o.extent)) << Attr("center", V3(o.center)) << "/>\n";
   os << "  <visual>\n"
      << "    <global" << Attr("offwidth", std::to_string(o.offscreen_width))
@@ -216,7 +218,8 @@ std::string MjcfDocument::ToXml() const {
     os << "  <equality>\n";
     for (const JointCoupling& c : couplings) {
       os << "    <joint" << Attr("name", c.name) << Attr("joint1", c.joint_follower) << Attr("joint2", c.joint_leader)
-         << Attr("polycoef", Num(c.offset) + " " + Num(c.multiplier) + " 0 0 0") << "/>\n";
+         << Attr("polycoef", Num(c.offset) + " " + Num(c.multiplier) + " 0 0 0")
+         << " solref=\"0.004 1\" solimp=\"0.95 0.99 0.001\"/>\n";  // stiff, like a URDF <mimic>
     }
     for (const Weld& w : welds) {
       os << "    <weld" << Attr("name", w.name) << Attr("body1", w.body1) << Attr("body2", w.body2)

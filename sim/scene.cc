@@ -162,9 +162,8 @@ void SceneBuilder::AddCameras() {
 }
 
 void SceneBuilder::AddGraspable(const std::string& body_name) {
-  if (FindBody(doc_.world, body_name) == nullptr) {
-    throw std::invalid_argument("graspable '" + body_name + "' is not a body of the scene");
-  }
+  // Existence is checked in Build(): a task's articulated parts are children of the task base,
+  // which joins the world only after Task::Build() returns.
   graspables_.push_back(body_name);
   doc_.welds.push_back({"grasp_" + body_name, options_.hand_link, body_name, false, "0.004 1"});
 }
@@ -180,6 +179,11 @@ std::unique_ptr<Scene> SceneBuilder::Build() const {
   scene->options_ = options_;
   scene->robot_ = robot_;
   scene->xml_ = doc_.ToXml();
+  for (const std::string& g : graspables_) {
+    if (FindBody(const_cast<Body&>(doc_.world), g) == nullptr) {
+      throw std::invalid_argument("graspable '" + g + "' is not a body of the scene");
+    }
+  }
 
   std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());

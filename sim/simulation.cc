@@ -18,6 +18,9 @@ Simulation::~Simulation() {
 
 void Simulation::ResetHome() {
   const mjModel* m = model();
+  // Grasp welds are model-level switches in MuJoCo 2.2: a reset must also let go of everything.
+  mjModel* mutable_model = const_cast<mjModel*>(m);
+  for (const auto& [body, weld] : scene_.grasp_welds()) mutable_model->eq_active[weld] = 0;
   mj_resetData(m, data_);
   for (const auto& [adr, q] : scene_.home_qpos()) data_->qpos[adr] = q;
   const RobotIndex& r = scene_.robot();

@@ -12,4 +12,5 @@ mjbench_test(sim_scene_test sim_scene_test.cc mjbench_sim)
 mjbench_test(sim_render_test sim_render_test.cc mjbench_sim)
 mjbench_test(planner_test planner_test.cc mjbench_planner)
 # planner tests
-# task tests
+mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
+mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)

@@ -393,21 +393,32 @@ TEST(PlannerTest, KeyframeActionVectorForm) {
 TEST(PlannerTest, TrajectoryRespectsLimitsAndEndsAtWaypoints) {
   const Eigen::VectorXd vmax = Eigen::VectorXd::Constant(2, 1.0);
   std::vector<Eigen::VectorXd> path = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 2)};
-  const JointTrajectory t = JointTrajectory::FromPath(path, vmax, 4.0);
-  EXPECT_EQ(t.runs(), 2);
+  const double corner_jump = 0.3;
+  const JointTrajectory t = JointTrajectory::FromPath(path, vmax, 4.0, corner_jump);
+  EXPECT_EQ(t.segments(), 2);
   Eigen::VectorXd q, qd, prev_qd = Eigen::VectorXd::Zero(2);
-  const double dt = 1e-3;
+  const double dt = 1e-3, corner = t.WaypointTime(1);
+  double slowest_at_corner = 1e9;
   for (double s = 0; s <= t.duration() + dt; s += dt) {
     t.Sample(s, &q, &qd);
     EXPECT_LE(qd.cwiseAbs().maxCoeff(), 1.0 + 1e-9);
-    EXPECT_LE((qd - prev_qd).cwiseAbs().maxCoeff() / dt, 4.0 + 1e-6);
+    // Within segments the acceleration limit holds; across the corner the velocity turns with a
+    // bounded jump instead of stopping.
+    const double limit = std::abs(s - corner) < dt ? corner_jump + 4.0 * dt : 4.0 * dt + 1e-9;
+    EXPECT_LE((qd - prev_qd).norm(), limit) << "at t=" << s;
+    if (std::abs(s - corner) < 2 * dt) slowest_at_corner = std::min(slowest_at_corner, qd.norm());
     prev_qd = qd;
   }
+  EXPECT_GT(slowest_at_corner, 0.15);  // the arm does not come to rest at the corner
+  t.Sample(corner, &q, &qd);
+  EXPECT_LT((q - path[1]).norm(), 1e-9);
   t.Sample(t.duration(), &q, &qd);
   EXPECT_EQ(q, path.back());
   EXPECT_EQ(qd.norm(), 0.0);
-  // 1 rad at 1 rad/s, 4 rad/s^2: 0.25 s + 0.75 s + 0.25 s; 2 rad: 0.25 + 1.75 + 0.25.
-  EXPECT_NEAR(t.duration(), 1.25 + 2.25, 1e-9);
+  // A straight two-segment path is one trapezoid: 2 rad at 1 rad/s, 4 rad/s^2 = 0.25 + 1.75 + 0.25 s.
+  const JointTrajectory line =
+      JointTrajectory::FromPath({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(2, 0)}, vmax, 4.0);
+  EXPECT_NEAR(line.duration(), 2.25, 1e-9);
 }
 
 // Start contacts are ignored for the query only where they touch at the start.

@@ -1,0 +1,60 @@
+#include "tasks/registry.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <utility>
+
+namespace mjbench::tasks {
+
+using TaskFactory = std::unique_ptr<Task> (*)();
+
+// One line per task: declares its factory and lists it.
+#define MJBENCH_TASKS(X) \
+  X(reach_target)        \
+  /* end of the task list */
+
+#define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
+MJBENCH_TASKS(MJBENCH_DECLARE)
+#undef MJBENCH_DECLARE
+
+namespace {
+
+const std::vector<std::pair<std::string, TaskFactory>>& Registry() {
+#define MJBENCH_ENTRY(name) {#name, &Make_##name},
+  static const std::vector<std::pair<std::string, TaskFactory>> registry = {MJBENCH_TASKS(MJBENCH_ENTRY)};
+#undef MJBENCH_ENTRY
+  return registry;
+}
+
+}  // namespace
+
+std::vector<std::string> TaskNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : Registry()) names.push_back(name);
+  return names;
+}
+
+bool HasTask(const std::string& name) {
+  const auto names = TaskNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::unique_ptr<Task> MakeTask(const std::string& name) {
+  for (const auto& [n, factory] : Registry()) {
+    if (n == name) return factory();
+  }
+  std::string valid;
+  for (const std::string& n : TaskNames()) valid += (valid.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown task '" + name + "'; registered tasks: " + valid);
+}
+
+std::vector<std::string> TasksInSuite(const std::string& suite) {
+  std::vector<std::string> out;
+  for (const auto& [name, factory] : Registry()) {
+    const auto suites = factory()->suites();
+    if (std::find(suites.begin(), suites.end(), suite) != suites.end()) out.push_back(name);
+  }
+  return out;
+}
+
+}  // namespace mjbench::tasks

@@ -1,0 +1,173 @@
+#include "tasks/task_world.h"
+
+#include <stdexcept>
+
+#include "sim/mujoco_guard.h"
+
+namespace mjbench::tasks {
+namespace {
+
+uint64_t Mix(uint64_t x) {  // splitmix64 finaliser
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+uint64_t Fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+constexpr char kBaseBody[] = "task_base";
+
+}  // namespace
+
+const char* SplitName(Split split) { return split == Split::kTrain ? "train" : "test"; }
+
+Split ParseSplit(const std::string& name) {
+  if (name == "train") return Split::kTrain;
+  if (name == "test") return Split::kTest;
+  throw std::invalid_argument("split '" + name + "' is not train or test");
+}
+
+uint64_t EpisodeSeed(const std::string& task, Split split, uint64_t index, uint64_t base_seed) {
+  // Mix into 63 bits, then the lowest bit carries the split.
+  const uint64_t mixed = Mix(Fnv1a(task) ^ Mix(base_seed) ^ Mix(index * 0x100000001B3ull + 7));
+  return (mixed << 1) | (split == Split::kTest ? 1u : 0u);
+}
+
+int VariationForSeed(uint64_t seed, int variation_count) {
+  return static_cast<int>(Mix(seed ^ 0xA5A5A5A5ull) % static_cast<uint64_t>(variation_count));
+}
+
+TaskWorld::TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options)
+    : task_(std::move(task)), options_(std::move(options)) {
+  sim::SceneBuilder builder(options_.scene);
+  sim::Body base;
+  base.name = kBaseBody;
+  base.pos = sim::Vec3(0.2, 0.0, sim::TableGeometry::kTopZ);
+  task_->Build(builder, base);
+  builder.AddBody(std::move(base));
+  scene_ = builder.Build();
+  base_body_ = scene_->BodyId(kBaseBody);
+  sim_ = std::make_unique<sim::Simulation>(*scene_);
+  gripper_ = std::make_unique<sim::Gripper>(*sim_, options_.action.gripper);
+  executor_ = std::make_unique<planner::ActionExecutor>(*scene_, options_.action);
+  episode_ = std::make_unique<Episode>(*sim_, 0, 0);
+}
+
+TaskWorld::~TaskWorld() = default;
+
+void TaskWorld::PlaceBase(sim::Rng& rng) {
+  const sim::Bounds region = task_->base_region();
+  const auto [lo, hi] = task_->base_rotation_bounds();
+  sim::Pose base;
+  base.position = sim::Vec3(rng.Uniform(region.min.x(), region.max.x()), rng.Uniform(region.min.y(), region.max.y()),
+                            sim::TableGeometry::kTopZ);
+  base.orientation = sim::Quat(Eigen::AngleAxisd(rng.Uniform(lo, hi), sim::Vec3::UnitZ()));
+  mjModel* m = scene_->mutable_model();
+  for (int k = 0; k < 3; ++k) m->body_pos[3 * base_body_ + k] = base.position[k];
+  m->body_quat[4 * base_body_] = base.orientation.w();
+  m->body_quat[4 * base_body_ + 1] = base.orientation.x();
+  m->body_quat[4 * base_body_ + 2] = base.orientation.y();
+  m->body_quat[4 * base_body_ + 3] = base.orientation.z();
+  episode_->set_base(base);
+}
+
+bool TaskWorld::ExpertReachable() {
+  // RLBench's task.validate(): every waypoint must be reachable (collisions aside).
+  planner::IkOptions ik = options_.action.ik;
+  Eigen::VectorXd q = sim_->ArmPositions();
+  uint64_t seed = episode_->seed();
+  for (const planner::KeyframeAction& k : task_->Expert(*episode_)) {
+    if (!planner::ValidateAction(k, options_.action.bounds).empty()) return false;
+    sim::Pose target{k.position, k.orientation};
+    const planner::IkResult r = executor_->ik().Solve(target, q, ik, ++seed);
+    if (!r.converged) return false;
+    q = r.q;
+  }
+  return true;
+}
+
+Episode& TaskWorld::Reset(int variation, uint64_t seed) {
+  if (variation < 0 || variation >= task_->variation_count()) {
+    throw std::invalid_argument("variation " + std::to_string(variation) + " of task " + task_->name() +
+                                " is out of range; expected 0.." + std::to_string(task_->variation_count() - 1));
+  }
+  sim::Rng rng(seed);
+  episode_ = std::make_unique<Episode>(*sim_, variation, seed);
+  steps_ = 0;
+  std::string last_reason = "no attempt";
+  for (int attempt = 0; attempt < options_.max_reset_attempts; ++attempt) {
+    gripper_->ReleaseAll();
+    sim_->ResetHome();
+    episode_->choice.clear();
+    episode_->value.clear();
+    PlaceBase(rng);
+    try {
+      task_->InitEpisode(*episode_, rng);
+    } catch (const PlacementError& e) {
+      last_reason = e.what();
+      continue;
+    }
+    sim_->Forward();
+    if (options_.check_expert_reachable && !ExpertReachable()) {
+      last_reason = "an expert keyframe is out of reach";
+      continue;
+    }
+    // Let objects settle under gravity with the arm holding home (RLBench: 10 steps).
+    sim_->Step(options_.settle_ticks * options_.action.tracking.control_interval_steps);
+    success_ = task_->Success(*episode_);
+    success_->Reset(*sim_);
+    return *episode_;
+  }
+  throw PlacementError("task " + task_->name() + " variation " + std::to_string(variation) + ": no valid placement in " +
+                       std::to_string(options_.max_reset_attempts) + " attempts (last: " + last_reason + ")");
+}
+
+bool TaskWorld::Success() { return success_ && success_->Met(*sim_); }
+
+StepOutcome TaskWorld::Step(const planner::KeyframeAction& action) {
+  StepOutcome out;
+  executor_->options().seed = episode_->seed() * 1000003ull + static_cast<uint64_t>(steps_);
+  bool solved = false;
+  out.action = executor_->Execute(*sim_, action, [&](const sim::Simulation& s) {
+    if (observer_) observer_(s);
+    solved = solved || Success();
+    return solved;
+  });
+  ++steps_;
+  out.success = solved || Success();
+  return out;
+}
+
+TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& before_keyframe) {
+  ExpertRun run;
+  run.keyframes = task_->Expert(*episode_);
+  for (size_t i = 0; i < run.keyframes.size(); ++i) {
+    if (before_keyframe) before_keyframe(i);
+    StepOutcome s = Step(run.keyframes[i]);
+    run.results.push_back(s.action);
+    if (!s.action.ok()) {
+      run.failure = "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " +
+                    s.action.message;
+      return run;
+    }
+    if (s.success) {  // solved: an evaluation would end the episode here too
+      run.success = true;
+      run.keyframes.resize(i + 1);
+      return run;
+    }
+  }
+  for (int tick = 0; tick < 10 && !run.success; ++tick) {
+    sim_->Step(options_.action.tracking.control_interval_steps);
+    if (observer_) observer_(*sim_);
+    run.success = Success();
+  }
+  if (!run.success) run.failure = "expert finished its keyframes but the task was not solved";
+  return run;
+}
+
+}  // namespace mjbench::tasks

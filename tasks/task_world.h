@@ -1,0 +1,95 @@
+// A task's world for one worker: the compiled scene, the simulation, the gripper and the
+// planner, and the current episode. Reset(variation, seed) is deterministic: the same pair gives
+// the same initial state, bit for bit, whatever ran before.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "planner/action.h"
+#include "sim/gripper.h"
+#include "sim/scene.h"
+#include "sim/simulation.h"
+#include "tasks/task.h"
+
+namespace mjbench::tasks {
+
+enum class Split { kTrain, kTest };
+const char* SplitName(Split split);
+Split ParseSplit(const std::string& name);  // "train" | "test"; throws otherwise
+
+// Seed of episode `index` of a task and split. Train seeds are even and test seeds odd, so the
+// splits never share one; episode k of the test split is the same scene for every method.
+uint64_t EpisodeSeed(const std::string& task, Split split, uint64_t index, uint64_t base_seed = 0);
+// The variation of an "all variations" episode, drawn from its seed.
+int VariationForSeed(uint64_t seed, int variation_count);
+
+struct TaskWorldOptions {
+  sim::SceneOptions scene;
+  planner::ActionOptions action;
+  int settle_ticks = 10;          // RLBench steps 10 times after init_episode
+  int max_reset_attempts = 40;    // RLBench's _MAX_RESET_ATTEMPTS
+  bool check_expert_reachable = true;  // reject placements whose expert keyframes IK cannot reach
+};
+
+struct StepOutcome {
+  planner::ActionResult action;
+  bool success = false;
+};
+
+class TaskWorld {
+ public:
+  TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options = {});
+  ~TaskWorld();
+
+  const Task& task() const { return *task_; }
+  sim::Scene& scene() { return *scene_; }
+  sim::Simulation& sim() { return *sim_; }
+  sim::Gripper& gripper() { return *gripper_; }
+  planner::ActionExecutor& executor() { return *executor_; }
+  Episode& episode() { return *episode_; }
+  const TaskWorldOptions& options() const { return options_; }
+
+  // Sets up an episode; throws PlacementError after max_reset_attempts failed placements and
+  // std::invalid_argument for a variation out of range.
+  Episode& Reset(int variation, uint64_t seed);
+  std::vector<std::string> Instructions() const { return task_->Instructions(episode_->variation()); }
+
+  // Success of the current state (the condition keeps its own progress for ordered sets).
+  bool Success();
+  // Executes one keyframe action; success is checked at every control tick and ends it early.
+  StepOutcome Step(const planner::KeyframeAction& action);
+  int steps_taken() const { return steps_; }
+  // Called at every control tick while actions execute (demo recording, videos).
+  void set_tick_observer(std::function<void(const sim::Simulation&)> observer) { observer_ = std::move(observer); }
+
+  struct ExpertRun {
+    bool success = false;
+    std::vector<planner::KeyframeAction> keyframes;
+    std::vector<planner::ActionResult> results;
+    std::string failure;  // empty on success
+  };
+  // Executes the expert's keyframes from the current episode start, then up to 10 more ticks to
+  // allow success (RLBench's get_demo). before_keyframe(k) runs before keyframe k is executed.
+  ExpertRun RunExpert(const std::function<void(size_t)>& before_keyframe = {});
+
+ private:
+  void PlaceBase(sim::Rng& rng);
+  bool ExpertReachable();
+
+  std::unique_ptr<Task> task_;
+  TaskWorldOptions options_;
+  std::unique_ptr<sim::Scene> scene_;
+  std::unique_ptr<sim::Simulation> sim_;
+  std::unique_ptr<sim::Gripper> gripper_;
+  std::unique_ptr<planner::ActionExecutor> executor_;
+  std::unique_ptr<Episode> episode_;
+  ConditionPtr success_;
+  std::function<void(const sim::Simulation&)> observer_;
+  int base_body_ = -1;
+  int steps_ = 0;
+};
+
+}  // namespace mjbench::tasks
