@@ -25,6 +25,6 @@ if ((${#missing[@]})); then
 fi
 
 [ "${1:-}" = "--no-build" ] && exit 0
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DMJBENCH_WERROR="${MJBENCH_WERROR:-OFF}" > build.log 2>&1 || { cat build.log; exit 1; }
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DMJBENCH_WERROR="${MJBENCH_WERROR:-ON}" > build.log 2>&1 || { cat build.log; exit 1; }
 cmake --build build -j "$(nproc)" >> build.log 2>&1 || { tail -50 build.log; exit 1; }
 echo "setup: built into build/ (log: build.log)"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Sets mjbench up (packages + build, warnings as errors) and runs the whole test suite.
+# Sets mjbench up (packages + build; warnings are errors unless MJBENCH_WERROR=OFF) and runs the test suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-MJBENCH_WERROR=ON scripts/setup.sh
+scripts/setup.sh
 ctest --test-dir build --output-on-failure -j 2
