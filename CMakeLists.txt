@@ -53,6 +53,7 @@ set(MJBENCH_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(tasks)
+add_subdirectory(policy)
 add_subdirectory(cli)
 add_subdirectory(bench)
 
