@@ -54,6 +54,7 @@ add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(tasks)
 add_subdirectory(policy)
+add_subdirectory(benchmark)
 add_subdirectory(cli)
 add_subdirectory(bench)
 

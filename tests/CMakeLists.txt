@@ -12,5 +12,8 @@ mjbench_test(sim_scene_test sim_scene_test.cc mjbench_sim)
 mjbench_test(sim_render_test sim_render_test.cc mjbench_sim)
 mjbench_test(planner_test planner_test.cc mjbench_planner)
 # planner tests
+mjbench_test(benchmark_records_test benchmark_records_test.cc mjbench_benchmark)
+mjbench_test(benchmark_protocol_test benchmark_protocol_test.cc mjbench_benchmark)
+mjbench_test(benchmark_runner_test benchmark_runner_test.cc mjbench_benchmark)
 mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
 mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)

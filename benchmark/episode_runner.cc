@@ -1,0 +1,406 @@
+#include "benchmark/episode_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include <unistd.h>
+
+#include "benchmark/gif.h"
+#include "sim/mujoco_guard.h"
+#include "sim/observation.h"
+#include "sim/renderer.h"
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
+
+namespace mjbench::benchmark {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+bool Finite(const planner::KeyframeAction& a) {
+  return a.position.allFinite() && a.orientation.coeffs().allFinite();
+}
+
+std::string Describe(const planner::KeyframeAction& a) {
+  char s[256];
+  std::snprintf(s, sizeof s, "[%g, %g, %g, %g, %g, %g, %g, %d, %d]", a.position.x(), a.position.y(), a.position.z(),
+                a.orientation.x(), a.orientation.y(), a.orientation.z(), a.orientation.w(), a.gripper_open ? 1 : 0,
+                a.ignore_collisions ? 1 : 0);
+  return s;
+}
+
+struct PolicyTimeout : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace
+
+std::string CheckpointForSeed(const std::string& pattern, int seed_index) {
+  std::string out = pattern;
+  const std::string token = "{seed}";
+  for (size_t at = out.find(token); at != std::string::npos; at = out.find(token, at)) {
+    out.replace(at, token.size(), std::to_string(seed_index));
+  }
+  return out;
+}
+
+// Runs policy calls on a helper thread so that an overrunning call can be given up on. The job
+// owns what it touches (shared pointers), so an abandoned call finishing later harms nobody.
+class EpisodeRunner::CallThread {
+ public:
+  ~CallThread() { Abandon(); }
+
+  // Runs job() and returns true, rethrowing what it threw; false when it overran timeout_s (the
+  // thread is then abandoned to finish on its own and a new one serves the next call).
+  bool Run(std::function<void()> job, double timeout_s) {
+    if (!state_) Start();
+    std::unique_lock<std::mutex> lock(state_->mutex);
+    state_->job = std::move(job);
+    state_->has_job = true;
+    state_->done = false;
+    state_->error = nullptr;
+    state_->cv.notify_all();
+    if (!state_->cv.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return state_->done; })) {
+      lock.unlock();
+      Abandon();
+      return false;
+    }
+    if (state_->error) std::rethrow_exception(state_->error);
+    return true;
+  }
+
+ private:
+  struct State {
+    std::mutex mutex;
+    std::condition_variable cv;
+    std::function<void()> job;
+    bool has_job = false, done = false, stop = false;
+    std::exception_ptr error;
+  };
+
+  void Start() {
+    state_ = std::make_shared<State>();
+    std::thread([state = state_] {
+      std::unique_lock<std::mutex> lock(state->mutex);
+      for (;;) {
+        state->cv.wait(lock, [&] { return state->has_job || state->stop; });
+        if (!state->has_job) return;
+        std::function<void()> job = std::move(state->job);
+        state->has_job = false;
+        lock.unlock();
+        std::exception_ptr error;
+        try {
+          job();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        job = nullptr;
+        lock.lock();
+        state->error = error;
+        state->done = true;
+        state->cv.notify_all();
+      }
+    }).detach();
+  }
+
+  void Abandon() {
+    if (!state_) return;
+    {
+      std::lock_guard<std::mutex> lock(state_->mutex);
+      state_->stop = true;
+      state_->cv.notify_all();
+    }
+    state_.reset();
+  }
+
+  std::shared_ptr<State> state_;
+};
+
+// The world of one task: compiled scene, simulation, planner, and the renderers it needs.
+struct EpisodeRunner::World {
+  std::string task;
+  std::unique_ptr<tasks::TaskWorld> world;
+  std::unique_ptr<sim::Renderer> observer;  // the protocol's cameras (null if the policy takes no images)
+  std::unique_ptr<sim::Renderer> video;     // front RGB for GIFs (null without --video)
+};
+
+EpisodeRunner::EpisodeRunner(RunnerOptions options) : options_(std::move(options)) {
+  if (options_.method.empty()) options_.method = options_.policy;
+  // Fail early on a policy that does not exist or an option it does not take.
+  policy::GetPolicyInfo(options_.policy);
+  policy::PolicyOptions(options_.policy_options).CheckKnown(options_.policy, policy::GetPolicyInfo(options_.policy).options);
+}
+
+EpisodeRunner::~EpisodeRunner() = default;
+
+EpisodeRunner::World& EpisodeRunner::WorldFor(const std::string& task) {
+  if (world_ && world_->task == task) return *world_;
+  world_.reset();  // one GL context and scene at a time
+  auto w = std::make_unique<World>();
+  w->task = task;
+  try {
+    tasks::TaskWorldOptions wo;
+    wo.scene.image_width = wo.scene.image_height = options_.image_size;
+    w->world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(task), wo);
+    const bool images = policy_ ? policy_->uses_images() : true;
+    if (images) {
+      sim::RenderOptions ro;
+      ro.cameras = options_.cameras;
+      auto has = [&](const char* f) {
+        return std::find(options_.observation.begin(), options_.observation.end(), f) != options_.observation.end();
+      };
+      ro.rgb = has("rgb");
+      ro.depth = has("depth");
+      ro.point_cloud = has("point_cloud");
+      ro.mask = has("mask");
+      w->observer = std::make_unique<sim::Renderer>(w->world->scene(), ro);
+    }
+    if (options_.video) {
+      sim::RenderOptions ro;
+      ro.cameras = {"front"};
+      ro.depth = ro.mask = ro.point_cloud = false;
+      w->video = std::make_unique<sim::Renderer>(w->world->scene(), ro);
+    }
+  } catch (const std::exception& e) {
+    throw SetupError("cannot set up task " + task + ": " + e.what());
+  }
+  world_ = std::move(w);
+  return *world_;
+}
+
+void EpisodeRunner::PolicyFor(int seed_index, EpisodeRecord& record) {
+  const std::string checkpoint = CheckpointForSeed(options_.checkpoint, seed_index);
+  record.checkpoint = checkpoint;
+  if (!checkpoint.empty()) {
+    auto it = checkpoint_hashes_.find(checkpoint);
+    if (it == checkpoint_hashes_.end()) {
+      try {
+        it = checkpoint_hashes_.emplace(checkpoint, FileHash(checkpoint)).first;
+      } catch (const std::exception& e) {
+        throw SetupError(e.what());
+      }
+    }
+    record.checkpoint_hash = it->second;
+  }
+  if (policy_ && policy_built_ && policy_checkpoint_ == checkpoint) return;
+  try {
+    policy_ = policy::MakePolicy(options_.policy, {policy::PolicyOptions(options_.policy_options), checkpoint});
+  } catch (const std::exception& e) {
+    throw SetupError("cannot create policy " + options_.policy + ": " + e.what());
+  }
+  policy_checkpoint_ = checkpoint;
+  policy_built_ = true;
+}
+
+EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
+  const Clock::time_point start = Clock::now();
+  EpisodeRecord r;
+  r.method = options_.method;
+  r.policy = options_.policy;
+  r.policy_options = options_.policy_options;
+  r.protocol = spec.protocol;
+  r.setting = spec.setting;
+  r.perturbations = spec.perturbations;
+  r.perturbations_applied = false;
+  r.task = spec.task;
+  r.episode = spec.episode;
+  r.base_seed = spec.base_seed;
+  r.seed_index = spec.seed_index;
+  r.episode_length = options_.episode_length;
+  r.seed = tasks::EpisodeSeed(spec.task, tasks::Split::kTest, static_cast<uint64_t>(spec.episode), spec.base_seed);
+
+  PolicyFor(spec.seed_index, r);
+  World& w = WorldFor(spec.task);
+  tasks::TaskWorld& world = *w.world;
+  const int n_var = world.task().variation_count();
+  r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
+  r.variation = spec.variation >= 0 ? spec.variation : tasks::VariationForSeed(r.seed, n_var);
+  if (r.variation >= n_var) {
+    throw SetupError("variation " + std::to_string(r.variation) + " of task " + spec.task + " is out of range; expected 0.." +
+                     std::to_string(n_var - 1));
+  }
+  if (!calls_ && options_.act_timeout_s > 0) calls_ = std::make_unique<CallThread>();
+
+  // Runs a policy call under the time limit; the call owns the policy it uses.
+  std::shared_ptr<policy::Policy> policy = policy_;
+  auto call = [&](const std::function<void(policy::Policy&)>& body) {
+    if (!calls_) {
+      body(*policy);
+      return;
+    }
+    std::shared_ptr<policy::Policy> owned = policy;
+    if (!calls_->Run([owned, body] { body(*owned); }, options_.act_timeout_s)) {
+      ++abandoned_;
+      policy_.reset();  // the abandoned call still uses it; the next episode builds a new one
+      policy_built_ = false;
+      calls_ = std::make_unique<CallThread>();
+      throw PolicyTimeout("policy call took longer than " + std::to_string(options_.act_timeout_s) + " s");
+    }
+  };
+
+  std::unique_ptr<GifWriter> gif;
+  std::string gif_partial;
+  auto finish_video = [&] {
+    if (!gif) return;
+    std::string name = spec.task + "_v" + std::to_string(r.variation) + "_ep" + std::to_string(spec.episode);
+    if (spec.seed_index > 0) name += "_s" + std::to_string(spec.seed_index);
+    if (!spec.setting.empty()) name += "_" + spec.setting;
+    if (spec.base_seed != 0) name += "_b" + std::to_string(spec.base_seed);
+    name += r.success ? "_success.gif" : "_fail.gif";
+    try {
+      gif->Close();
+      std::filesystem::rename(gif_partial, options_.out_dir + "/videos/" + name);
+      r.video = "videos/" + name;
+    } catch (const std::exception& e) {
+      r.failure_detail += (r.failure_detail.empty() ? "" : "; ") + std::string("video not written: ") + e.what();
+    }
+    gif.reset();
+    world.set_tick_observer({});
+  };
+  auto fail = [&](const std::string& reason, const std::string& detail) {
+    r.success = false;
+    r.failure = reason;
+    r.failure_detail = detail;
+  };
+
+  double policy_ms_sum = 0, planning_ms_sum = 0, render_ms_sum = 0;
+  int policy_calls = 0, renders = 0, actions = 0;
+  try {
+    // Episode set-up.
+    const Clock::time_point t_reset = Clock::now();
+    try {
+      world.Reset(r.variation, r.seed);
+    } catch (const tasks::PlacementError& e) {
+      fail("reset_failed", e.what());
+    } catch (const sim::SimulationError& e) {
+      fail("simulation_error", std::string("during set-up: ") + e.what());
+    } catch (const std::exception& e) {
+      fail("reset_failed", e.what());
+    }
+    r.timings.reset_s = Seconds(t_reset);
+    sim::TakeMujocoWarnings();
+    const double sim_t0 = world.sim().time();
+    if (r.failure.empty()) {
+      const std::vector<std::string> instructions = world.Instructions();
+      r.instruction = instructions.empty() ? "" : instructions[0];
+      policy::TaskDescription d;
+      d.task = spec.task;
+      d.variation = r.variation;
+      d.episode_index = spec.episode;
+      d.episode_seed = r.seed;
+      d.seed_index = spec.seed_index;
+      d.instruction = r.instruction;
+      d.instructions = instructions;
+      d.cameras = options_.cameras;
+      d.image_width = d.image_height = options_.image_size;
+      d.workspace = world.executor().options().bounds;
+      d.scene_bounds = options_.scene_bounds;
+      d.episode_length = options_.episode_length;
+      if (policy->privileged()) d.expert_keyframes = world.task().Expert(world.episode());
+
+      if (w.video) {
+        std::filesystem::create_directories(options_.out_dir + "/videos");
+        gif_partial = options_.out_dir + "/videos/.partial-" + std::to_string(::getpid()) + ".gif";
+        gif = std::make_unique<GifWriter>(gif_partial, options_.image_size, options_.image_size, 5);
+        sim::Renderer* video = w.video.get();
+        GifWriter* g = gif.get();
+        auto frame = [video, g, &world] { g->AddFrame(video->RenderCamera(world.sim().data(), "front").rgb); };
+        frame();
+        world.set_tick_observer([frame](const sim::Simulation&) { frame(); });
+      }
+
+      try {
+        call([d](policy::Policy& p) { p.Reset(d); });
+      } catch (const PolicyTimeout& e) {
+        fail("policy_timeout", std::string("Reset: ") + e.what());
+      } catch (const std::exception& e) {
+        fail("policy_error", std::string("Reset threw: ") + e.what());
+      }
+
+      for (int step = 0; r.failure.empty() && !r.success && step < options_.episode_length; ++step) {
+        // Observation.
+        auto obs = std::make_shared<sim::Observation>();
+        const Clock::time_point t_obs = Clock::now();
+        if (w.observer) {
+          *obs = sim::Observe(world.sim(), *w.observer);
+          render_ms_sum += 1e3 * Seconds(t_obs);
+          ++renders;
+        } else {
+          obs->time = world.sim().time();
+          obs->low_dim = sim::ReadLowDim(world.sim());
+        }
+        // Policy.
+        auto action = std::make_shared<planner::KeyframeAction>();
+        auto ms = std::make_shared<double>(0.0);
+        const Clock::time_point t_act = Clock::now();
+        try {
+          call([obs, action, ms](policy::Policy& p) {
+            const Clock::time_point t = Clock::now();
+            *action = p.Act(*obs);
+            *ms = 1e3 * Seconds(t);
+          });
+        } catch (const PolicyTimeout& e) {
+          *ms = 1e3 * Seconds(t_act);
+          fail("policy_timeout", "step " + std::to_string(step) + ": " + e.what());
+        } catch (const std::exception& e) {
+          *ms = 1e3 * Seconds(t_act);
+          fail("policy_error", "step " + std::to_string(step) + ": Act threw: " + e.what());
+        }
+        policy_ms_sum += *ms;
+        r.timings.policy_ms_max = std::max(r.timings.policy_ms_max, *ms);
+        ++policy_calls;
+        if (!r.failure.empty()) break;
+        if (!Finite(*action)) {
+          fail("policy_nan", "step " + std::to_string(step) + ": non-finite action " + Describe(*action));
+          break;
+        }
+        // Execution: success is checked at every control tick and after the action.
+        const tasks::StepOutcome out = world.Step(*action);
+        ++actions;
+        const double plan_ms = 1e3 * (out.action.ik_seconds + out.action.planning_seconds);
+        planning_ms_sum += plan_ms;
+        r.timings.planning_ms_max = std::max(r.timings.planning_ms_max, plan_ms);
+        r.action_status.push_back(planner::ActionStatusName(out.action.status));
+        r.success = out.success;
+        std::string warning;
+        const int warnings = sim::TakeMujocoWarnings(&warning);
+        switch (out.action.status) {
+          case planner::ActionStatus::kOk:
+          case planner::ActionStatus::kUnsettled:
+            break;
+          default:
+            fail(planner::ActionStatusName(out.action.status), "step " + std::to_string(step) + ": " + out.action.message);
+        }
+        if (r.failure.empty() && warnings > 0) {
+          fail("simulation_error", "step " + std::to_string(step) + ": MuJoCo warning: " + warning);
+        }
+      }
+      if (r.failure.empty() && !r.success) {
+        fail("max_steps", "not solved after " + std::to_string(options_.episode_length) + " actions");
+      }
+    }
+    r.timings.sim_s = world.sim().time() - sim_t0;
+  } catch (const SetupError&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("simulation_error", std::string("unexpected: ") + e.what());
+  }
+  r.steps = world.steps_taken();
+  finish_video();
+  r.timings.policy_ms_mean = policy_calls ? policy_ms_sum / policy_calls : 0;
+  r.timings.planning_ms_mean = actions ? planning_ms_sum / actions : 0;
+  r.timings.render_ms_mean = renders ? render_ms_sum / renders : 0;
+  r.timings.wall_s = Seconds(start);
+  return r;
+}
+
+}  // namespace mjbench::benchmark

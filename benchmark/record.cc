@@ -1,0 +1,244 @@
+#include "benchmark/record.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+namespace mjbench::benchmark {
+namespace {
+
+using nlohmann::json;
+
+std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
+
+template <class T>
+T Get(const json& j, const char* key) {
+  auto it = j.find(key);
+  if (it == j.end()) throw std::invalid_argument(std::string("field '") + key + "' is missing");
+  try {
+    return it->get<T>();
+  } catch (const json::exception&) {
+    throw std::invalid_argument(std::string("field '") + key + "' has the wrong type: " + it->dump());
+  }
+}
+
+template <class T>
+T GetOr(const json& j, const char* key, T fallback) {
+  return j.contains(key) ? Get<T>(j, key) : fallback;
+}
+
+}  // namespace
+
+const char* Version() { return MJBENCH_VERSION; }
+
+json ToJson(const EpisodeRecord& r) {
+  json t = {{"policy_ms_mean", r.timings.policy_ms_mean}, {"policy_ms_max", r.timings.policy_ms_max},
+            {"planning_ms_mean", r.timings.planning_ms_mean}, {"planning_ms_max", r.timings.planning_ms_max},
+            {"render_ms_mean", r.timings.render_ms_mean}, {"reset_s", r.timings.reset_s},
+            {"sim_s", r.timings.sim_s}, {"wall_s", r.timings.wall_s}};
+  return json{{"method", r.method},
+              {"policy", r.policy},
+              {"policy_options", r.policy_options},
+              {"checkpoint", r.checkpoint},
+              {"checkpoint_hash", r.checkpoint_hash},
+              {"protocol", r.protocol},
+              {"setting", r.setting},
+              {"perturbations", r.perturbations},
+              {"perturbations_applied", r.perturbations_applied},
+              {"task", r.task},
+              {"variation_mode", r.variation_mode},
+              {"variation", r.variation},
+              {"episode", r.episode},
+              {"base_seed", r.base_seed},
+              {"seed", r.seed},
+              {"seed_index", r.seed_index},
+              {"episode_length", r.episode_length},
+              {"success", r.success},
+              {"steps", r.steps},
+              {"failure", r.failure},
+              {"failure_detail", r.failure_detail},
+              {"action_status", r.action_status},
+              {"instruction", r.instruction},
+              {"video", r.video},
+              {"timings", t},
+              {"mjbench_version", r.mjbench_version}};
+}
+
+EpisodeRecord RecordFromJson(const json& j) {
+  if (!j.is_object()) throw std::invalid_argument("a record must be a JSON object");
+  EpisodeRecord r;
+  r.method = Get<std::string>(j, "method");
+  r.policy = Get<std::string>(j, "policy");
+  r.policy_options = GetOr<std::map<std::string, std::string>>(j, "policy_options", {});
+  r.checkpoint = GetOr<std::string>(j, "checkpoint", "");
+  r.checkpoint_hash = GetOr<std::string>(j, "checkpoint_hash", "");
+  r.protocol = Get<std::string>(j, "protocol");
+  r.setting = GetOr<std::string>(j, "setting", "");
+  r.perturbations = GetOr<std::vector<std::string>>(j, "perturbations", {});
+  r.perturbations_applied = GetOr<bool>(j, "perturbations_applied", false);
+  r.task = Get<std::string>(j, "task");
+  r.variation_mode = GetOr<std::string>(j, "variation_mode", "all");
+  r.variation = Get<int>(j, "variation");
+  r.episode = Get<int>(j, "episode");
+  r.base_seed = GetOr<uint64_t>(j, "base_seed", 0);
+  r.seed = Get<uint64_t>(j, "seed");
+  r.seed_index = Get<int>(j, "seed_index");
+  r.episode_length = GetOr<int>(j, "episode_length", 25);
+  r.success = Get<bool>(j, "success");
+  r.steps = Get<int>(j, "steps");
+  r.failure = GetOr<std::string>(j, "failure", "");
+  r.failure_detail = GetOr<std::string>(j, "failure_detail", "");
+  r.action_status = GetOr<std::vector<std::string>>(j, "action_status", {});
+  r.instruction = GetOr<std::string>(j, "instruction", "");
+  r.video = GetOr<std::string>(j, "video", "");
+  if (j.contains("timings")) {
+    const json& t = j.at("timings");
+    if (!t.is_object()) throw std::invalid_argument("field 'timings' must be an object");
+    r.timings.policy_ms_mean = GetOr<double>(t, "policy_ms_mean", 0);
+    r.timings.policy_ms_max = GetOr<double>(t, "policy_ms_max", 0);
+    r.timings.planning_ms_mean = GetOr<double>(t, "planning_ms_mean", 0);
+    r.timings.planning_ms_max = GetOr<double>(t, "planning_ms_max", 0);
+    r.timings.render_ms_mean = GetOr<double>(t, "render_ms_mean", 0);
+    r.timings.reset_s = GetOr<double>(t, "reset_s", 0);
+    r.timings.sim_s = GetOr<double>(t, "sim_s", 0);
+    r.timings.wall_s = GetOr<double>(t, "wall_s", 0);
+  }
+  r.mjbench_version = GetOr<std::string>(j, "mjbench_version", "");
+  return r;
+}
+
+std::string SerializeRecord(const EpisodeRecord& record) {
+  // nlohmann::json keeps object keys sorted, so the same record is the same bytes.
+  return ToJson(record).dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::string RecordKey(const EpisodeRecord& r) {
+  const json key = {r.method,        json(r.policy_options).dump(), r.protocol,   r.setting, r.variation_mode,
+                    r.variation_mode == "fixed" ? r.variation : -1, r.base_seed, r.task,   r.seed_index, r.episode};
+  return key.dump();
+}
+
+RecordWriter::RecordWriter(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(Errno("cannot open records file " + path));
+  // A writer killed mid-line leaves a last line without its newline: cut it off, or the next
+  // record would be glued to it.
+  const off_t size = ::lseek(fd_, 0, SEEK_END);
+  if (size > 0) {
+    off_t end = size;
+    char c = 0;
+    while (end > 0) {
+      if (::pread(fd_, &c, 1, end - 1) != 1) throw std::runtime_error(Errno("cannot read " + path));
+      if (c == '\n') break;
+      --end;
+    }
+    if (end != size) {
+      if (::ftruncate(fd_, end) != 0) throw std::runtime_error(Errno("cannot truncate " + path));
+      ::fsync(fd_);
+    }
+  }
+}
+
+RecordWriter::~RecordWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void RecordWriter::Append(const EpisodeRecord& record) {
+  const std::string line = SerializeRecord(record);
+  // O_APPEND and one write() per line: the line lands whole or not at all.
+  const ssize_t n = ::write(fd_, line.data(), line.size());
+  if (n != static_cast<ssize_t>(line.size())) {
+    throw std::runtime_error(n < 0 ? Errno("cannot append to " + path_) : "short write appending to " + path_);
+  }
+  if (::fsync(fd_) != 0) throw std::runtime_error(Errno("cannot fsync " + path_));
+}
+
+std::string RecordsFileName(int shard_index, int shard_count) {
+  return "records-" + std::to_string(shard_index) + "of" + std::to_string(shard_count) + ".jsonl";
+}
+
+RecordSet ReadRecords(const std::vector<std::string>& paths) {
+  std::vector<std::string> files;
+  for (const std::string& p : paths) {
+    if (std::filesystem::is_directory(p)) {
+      std::vector<std::string> inside;
+      for (const auto& e : std::filesystem::directory_iterator(p)) {
+        const std::string name = e.path().filename().string();
+        if (e.is_regular_file() && name.starts_with("records-") && name.ends_with(".jsonl")) {
+          inside.push_back(e.path().string());
+        }
+      }
+      std::sort(inside.begin(), inside.end());
+      files.insert(files.end(), inside.begin(), inside.end());
+    } else if (std::filesystem::exists(p)) {
+      files.push_back(p);
+    } else {
+      throw std::runtime_error("records path " + p + " does not exist");
+    }
+  }
+  RecordSet set;
+  std::set<std::string> keys;
+  for (const std::string& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot read records file " + file);
+    std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    size_t start = 0;
+    int line_no = 0;
+    while (start < content.size()) {
+      ++line_no;
+      const size_t end = content.find('\n', start);
+      const std::string where = file + ":" + std::to_string(line_no) + ": ";
+      if (end == std::string::npos) {
+        set.warnings.push_back(where + "truncated last line (an interrupted write) ignored");
+        break;
+      }
+      const std::string line = content.substr(start, end - start);
+      start = end + 1;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      EpisodeRecord r;
+      try {
+        r = RecordFromJson(json::parse(line));
+      } catch (const json::parse_error& e) {
+        std::string m = e.what();
+        const size_t close = m.find("] ");
+        set.warnings.push_back(where + "corrupt record skipped: " + (close == std::string::npos ? m : m.substr(close + 2)));
+        continue;
+      } catch (const std::invalid_argument& e) {
+        set.warnings.push_back(where + "corrupt record skipped: " + e.what());
+        continue;
+      }
+      if (!keys.insert(RecordKey(r)).second) {
+        set.warnings.push_back(where + "duplicate of an earlier record (" + r.task + " episode " +
+                               std::to_string(r.episode) + ") skipped");
+        continue;
+      }
+      set.records.push_back(std::move(r));
+    }
+  }
+  return set;
+}
+
+std::string FileHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read checkpoint " + path);
+  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64 offset basis
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof buffer);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+}  // namespace mjbench::benchmark

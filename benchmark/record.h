@@ -1,0 +1,105 @@
+// Episode records: one JSON line per finished episode in DIR/records-<shard>.jsonl. They are the
+// only output of an evaluation; tables and plots are regenerated from them (results/).
+//
+// Writing is crash-safe: each line goes out in a single write() of the whole line, then fsync, so
+// kill -9 loses at most the episodes in flight. Reading reports a truncated last line (an
+// interrupted write) and every corrupt line with its file and line number, and skips them.
+// Sweeps resume by key: an episode whose key is already in the folder is not run again.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace mjbench::benchmark {
+
+// mjbench's version (the CMake project version), written into every record.
+const char* Version();
+
+struct EpisodeTimings {
+  double policy_ms_mean = 0;   // per Act() call (Reset excluded)
+  double policy_ms_max = 0;
+  double planning_ms_mean = 0; // IK + planning per action
+  double planning_ms_max = 0;
+  double render_ms_mean = 0;   // observation rendering per action (0 when the policy takes no images)
+  double reset_s = 0;          // episode set-up
+  double sim_s = 0;            // simulated time
+  double wall_s = 0;           // the whole episode, set-up included
+};
+
+struct EpisodeRecord {
+  // What was evaluated.
+  std::string method;          // row label of the tables (the policy name unless --method)
+  std::string policy;
+  std::map<std::string, std::string> policy_options;
+  std::string checkpoint;      // path as given ("" if none)
+  std::string checkpoint_hash; // FNV-1a 64 of the file bytes, hex ("" if none)
+  std::string protocol;        // protocol name ("eval" for `mjbench eval`)
+  std::string setting;         // protocol setting (COLOSSEUM factor), "" if none
+  std::vector<std::string> perturbations;  // canonical COLOSSEUM factors
+  bool perturbations_applied = false;      // false: recorded but not yet applied to the scene
+  std::string task;
+  std::string variation_mode = "all";  // "all" (drawn from the seed) or "fixed"
+  int variation = 0;
+  int episode = 0;             // test episode index k
+  uint64_t base_seed = 0;
+  uint64_t seed = 0;           // tasks::EpisodeSeed(task, test, k, base_seed)
+  int seed_index = 0;          // training seed (the policy's checkpoint seed)
+  int episode_length = 25;
+  // What happened.
+  bool success = false;
+  int steps = 0;               // keyframe actions executed (or attempted)
+  std::string failure;         // "" on success; max_steps, invalid_action, ik_failed, planning_failed,
+                               // planning_timeout, simulation_error, policy_error, policy_nan,
+                               // policy_timeout, reset_failed, worker_crashed
+  std::string failure_detail;  // the message behind the failure
+  std::vector<std::string> action_status;  // ActionStatusName per executed action
+  std::string instruction;
+  std::string video;           // path relative to the records folder, "" if none
+  EpisodeTimings timings;
+  std::string mjbench_version = Version();
+};
+
+nlohmann::json ToJson(const EpisodeRecord& record);
+// Throws std::invalid_argument naming the missing or mistyped field.
+EpisodeRecord RecordFromJson(const nlohmann::json& j);
+// The JSON line (sorted keys, '\n' terminated).
+std::string SerializeRecord(const EpisodeRecord& record);
+// The identity of an episode for resuming and de-duplication: method, policy options, protocol,
+// setting, variation mode, base seed, task, seed index and episode index.
+std::string RecordKey(const EpisodeRecord& record);
+
+// Appends records to one file. Opening drops a truncated last line left by a killed writer.
+class RecordWriter {
+ public:
+  explicit RecordWriter(const std::string& path);
+  ~RecordWriter();
+  RecordWriter(const RecordWriter&) = delete;
+  RecordWriter& operator=(const RecordWriter&) = delete;
+
+  const std::string& path() const { return path_; }
+  // One write() of the whole line, then fsync. Throws std::runtime_error on an I/O error.
+  void Append(const EpisodeRecord& record);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+// The shard file of a sweep: DIR/records-<I>of<N>.jsonl.
+std::string RecordsFileName(int shard_index, int shard_count);
+
+struct RecordSet {
+  std::vector<EpisodeRecord> records;  // de-duplicated by key, first occurrence kept
+  std::vector<std::string> warnings;   // "FILE:LINE: what" for every line skipped
+};
+// Reads record files and folders (every records-*.jsonl inside, in name order).
+RecordSet ReadRecords(const std::vector<std::string>& paths);
+
+// FNV-1a 64 of a file's bytes as 16 hex digits; throws std::runtime_error if it cannot be read.
+std::string FileHash(const std::string& path);
+
+}  // namespace mjbench::benchmark

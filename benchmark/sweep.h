@@ -1,0 +1,57 @@
+// Sweeps: every test episode of a protocol (tasks x settings x seed indices x episodes) for one
+// policy, on worker processes, appended to DIR/records-<I>of<N>.jsonl as they finish.
+//
+// Workers are forked processes, each with its own TaskWorld and renderer; they die with the main
+// process (PR_SET_PDEATHSIG) and talk to it over two pipes (episode specs in, records out). The
+// main process hands out episodes, keeping a worker on one task where it can (a scene compiles
+// once per worker and task), and appends each record with a single write() + fsync. Re-running
+// into the same folder resumes: episodes whose key is in any records file there are skipped.
+// Shard I of N runs the planned episodes whose position in the plan is I modulo N.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "benchmark/episode_runner.h"
+#include "benchmark/protocol.h"
+
+namespace mjbench::benchmark {
+
+struct SweepOptions {
+  Protocol protocol;
+  RunnerOptions runner;   // episode_length, cameras, observation, image_size come from the protocol
+  int seeds = 0;          // seed indices; 0: the protocol's
+  int episodes = 0;       // test episodes per task and setting; 0: the protocol's
+  uint64_t base_seed = 0; // of the test episode seeds (fixed across methods and seed indices)
+  int workers = 1;
+  int shard_index = 0;
+  int shard_count = 1;
+  bool progress = true;   // progress lines on stderr
+};
+
+struct SweepSummary {
+  int planned = 0;         // episodes of this shard
+  int already_done = 0;    // found in the folder and skipped
+  int run = 0;             // finished in this call
+  int successes = 0;       // of those run
+  int worker_crashes = 0;
+  std::map<std::string, int> failures;  // failure reason -> episodes, of those run
+  double wall_s = 0;
+  std::vector<std::string> warnings;  // about the records read
+};
+
+// The episodes of a protocol in plan order (task, setting, seed index, episode), sharded.
+std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int episodes, uint64_t base_seed,
+                                      int shard_index = 0, int shard_count = 1);
+// The key (RecordKey) the record of an episode will have.
+std::string SpecKey(const RunnerOptions& runner, const EpisodeSpec& spec);
+
+// Runs the sweep into runner.out_dir. Throws std::invalid_argument for unregistered tasks, bad
+// shards or options, SetupError when a worker cannot set up the policy or a task.
+SweepSummary RunSweep(SweepOptions options);
+
+// Parses "I/N" (0 <= I < N); throws std::invalid_argument.
+std::pair<int, int> ParseShard(const std::string& text);
+
+}  // namespace mjbench::benchmark

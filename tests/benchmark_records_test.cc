@@ -1,0 +1,258 @@
+// Records: round trip, crash-safe appends, corrupt and truncated lines reported with their line
+// numbers; checkpoint hashes; the GIF encoder (LZW decoded back by a reference decoder here).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "benchmark/gif.h"
+#include "benchmark/record.h"
+
+namespace mjbench::benchmark {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mjbench_records_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+EpisodeRecord Sample(int episode) {
+  EpisodeRecord r;
+  r.method = "oracle";
+  r.policy = "oracle";
+  r.policy_options = {{"nfe", "2"}};
+  r.protocol = "test";
+  r.task = "reach_target";
+  r.variation = 3;
+  r.episode = episode;
+  r.seed = 12345678901234567ull + static_cast<uint64_t>(episode);
+  r.success = episode % 2 == 0;
+  r.steps = 2;
+  r.failure = r.success ? "" : "max_steps";
+  r.action_status = {"ok", "unsettled"};
+  r.instruction = "reach the red target";
+  r.timings.policy_ms_mean = 0.125;
+  r.timings.wall_s = 1.0 / 3.0;
+  return r;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(RecordTest, RoundTripsThroughJsonExactly) {
+  const EpisodeRecord r = Sample(3);
+  const std::string line = SerializeRecord(r);
+  ASSERT_EQ(line.back(), '\n');
+  EXPECT_EQ(line.find('\n'), line.size() - 1);
+  const EpisodeRecord back = RecordFromJson(nlohmann::json::parse(line));
+  EXPECT_EQ(SerializeRecord(back), line);
+  EXPECT_EQ(back.seed, r.seed);
+  EXPECT_EQ(back.timings.wall_s, r.timings.wall_s);
+  EXPECT_EQ(RecordKey(back), RecordKey(r));
+  EXPECT_NE(RecordKey(Sample(4)), RecordKey(r));
+  EXPECT_FALSE(r.mjbench_version.empty());
+}
+
+TEST(RecordTest, MissingFieldIsNamed) {
+  nlohmann::json j = ToJson(Sample(0));
+  j.erase("task");
+  try {
+    RecordFromJson(j);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'task'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RecordTest, CorruptLineIsReportedWithItsNumberAndSkipped) {
+  const fs::path dir = FreshDir("corrupt");
+  {
+    RecordWriter w((dir / RecordsFileName(0, 1)).string());
+    w.Append(Sample(0));
+  }
+  {
+    std::ofstream out(dir / RecordsFileName(0, 1), std::ios::app);
+    out << "{\"method\": \"oracle\", this is not json\n";
+    out << "{\"method\": \"oracle\"}\n";  // valid JSON, not a record
+  }
+  {
+    RecordWriter w((dir / RecordsFileName(0, 1)).string());
+    w.Append(Sample(1));
+  }
+  const RecordSet set = ReadRecords({dir.string()});
+  ASSERT_EQ(set.records.size(), 2u);
+  EXPECT_EQ(set.records[0].episode, 0);
+  EXPECT_EQ(set.records[1].episode, 1);
+  ASSERT_EQ(set.warnings.size(), 2u);
+  EXPECT_NE(set.warnings[0].find(RecordsFileName(0, 1) + ":2: corrupt record skipped"), std::string::npos)
+      << set.warnings[0];
+  EXPECT_NE(set.warnings[1].find(":3: corrupt record skipped"), std::string::npos) << set.warnings[1];
+  fs::remove_all(dir);
+}
+
+TEST(RecordTest, TruncatedLastLineIsIgnoredThenCutOffByTheNextWriter) {
+  const fs::path dir = FreshDir("truncated");
+  const fs::path file = dir / RecordsFileName(1, 2);
+  {
+    RecordWriter w(file.string());
+    w.Append(Sample(0));
+    w.Append(Sample(1));
+  }
+  // A writer killed mid-line: half of a third record, no newline.
+  const std::string partial = SerializeRecord(Sample(2)).substr(0, 40);
+  {
+    std::ofstream out(file, std::ios::app | std::ios::binary);
+    out << partial;
+  }
+  RecordSet set = ReadRecords({dir.string()});
+  EXPECT_EQ(set.records.size(), 2u);
+  ASSERT_EQ(set.warnings.size(), 1u);
+  EXPECT_NE(set.warnings[0].find(":3: truncated last line"), std::string::npos) << set.warnings[0];
+  {
+    RecordWriter w(file.string());
+    w.Append(Sample(2));
+  }
+  set = ReadRecords({file.string()});
+  EXPECT_EQ(set.records.size(), 3u);
+  EXPECT_TRUE(set.warnings.empty());
+  EXPECT_EQ(Slurp(file), SerializeRecord(Sample(0)) + SerializeRecord(Sample(1)) + SerializeRecord(Sample(2)));
+  fs::remove_all(dir);
+}
+
+TEST(RecordTest, ShardFilesMergeAndDuplicatesAreReported) {
+  const fs::path dir = FreshDir("merge");
+  {
+    RecordWriter a((dir / RecordsFileName(0, 2)).string());
+    RecordWriter b((dir / RecordsFileName(1, 2)).string());
+    a.Append(Sample(0));
+    b.Append(Sample(1));
+    b.Append(Sample(0));  // the same episode again
+  }
+  std::ofstream(dir / "notes.txt") << "not a records file\n";
+  const RecordSet set = ReadRecords({dir.string()});
+  EXPECT_EQ(set.records.size(), 2u);
+  ASSERT_EQ(set.warnings.size(), 1u);
+  EXPECT_NE(set.warnings[0].find("duplicate"), std::string::npos);
+  EXPECT_THROW(ReadRecords({(dir / "missing").string()}), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST(RecordTest, FileHashIsFnv1a64) {
+  const fs::path dir = FreshDir("hash");
+  std::ofstream(dir / "a.bin", std::ios::binary) << "a";
+  std::ofstream(dir / "empty.bin", std::ios::binary);
+  EXPECT_EQ(FileHash((dir / "a.bin").string()), "af63dc4c8601ec8c");
+  EXPECT_EQ(FileHash((dir / "empty.bin").string()), "cbf29ce484222325");
+  EXPECT_THROW(FileHash((dir / "none.bin").string()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+// A plain GIF LZW decoder (minimum code size 8), independent of the encoder.
+std::vector<uint8_t> LzwDecode(const std::vector<uint8_t>& data) {
+  std::vector<std::vector<uint8_t>> table;
+  auto reset = [&] {
+    table.assign(258, {});
+    for (int i = 0; i < 256; ++i) table[i] = {static_cast<uint8_t>(i)};
+  };
+  reset();
+  std::vector<uint8_t> out;
+  size_t bit = 0;
+  int size = 9;
+  int prev = -1;
+  while (bit + size <= data.size() * 8) {
+    int code = 0;
+    for (int i = 0; i < size; ++i, ++bit) code |= ((data[bit / 8] >> (bit % 8)) & 1) << i;
+    if (code == 256) {
+      reset();
+      size = 9;
+      prev = -1;
+      continue;
+    }
+    if (code == 257) break;
+    std::vector<uint8_t> entry;
+    if (code < static_cast<int>(table.size())) {
+      entry = table[code];
+    } else {
+      EXPECT_EQ(code, static_cast<int>(table.size()));
+      entry = table[prev];
+      entry.push_back(table[prev][0]);
+    }
+    if (prev >= 0 && table.size() < 4096) {
+      std::vector<uint8_t> added = table[prev];
+      added.push_back(entry[0]);
+      table.push_back(added);
+    }
+    out.insert(out.end(), entry.begin(), entry.end());
+    prev = code;
+    if (static_cast<int>(table.size()) >= (1 << size) && size < 12) ++size;
+  }
+  return out;
+}
+
+TEST(GifTest, LzwDecodesBackToTheInput) {
+  uint64_t x = 88172645463325252ull;
+  for (size_t n : {1ul, 2ul, 255ul, 256ul, 257ul, 1000ul, 5000ul, 16384ul, 70000ul}) {
+    for (int kind = 0; kind < 3; ++kind) {
+      std::vector<uint8_t> in(n);
+      for (size_t i = 0; i < n; ++i) {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        in[i] = kind == 0 ? static_cast<uint8_t>(x) : kind == 1 ? static_cast<uint8_t>((i / 37) % 5) : 7;
+      }
+      SCOPED_TRACE("n=" + std::to_string(n) + " kind=" + std::to_string(kind));
+      EXPECT_EQ(LzwDecode(GifLzwEncode(in)), in);
+    }
+  }
+}
+
+TEST(GifTest, PaletteCoversTheCubeCorners) {
+  const std::vector<uint8_t> p = GifPalette();
+  ASSERT_EQ(p.size(), 768u);
+  for (int c : {0, 255}) {
+    for (int d : {0, 255}) {
+      const uint8_t i = GifPaletteIndex(static_cast<uint8_t>(c), static_cast<uint8_t>(d), 255);
+      EXPECT_EQ(p[3 * i], c);
+      EXPECT_EQ(p[3 * i + 1], d);
+      EXPECT_EQ(p[3 * i + 2], 255);
+    }
+  }
+}
+
+TEST(GifTest, WritesAnAnimatedGif89a) {
+  const fs::path dir = FreshDir("gif");
+  const fs::path file = dir / "a.gif";
+  {
+    GifWriter gif(file.string(), 16, 8, 5);
+    std::vector<uint8_t> frame(16 * 8 * 3, 0);
+    gif.AddFrame(frame);
+    for (size_t i = 0; i < frame.size(); ++i) frame[i] = static_cast<uint8_t>(i);
+    gif.AddFrame(frame);
+    EXPECT_EQ(gif.frames(), 2);
+    EXPECT_THROW(gif.AddFrame(std::vector<uint8_t>(5)), std::invalid_argument);
+  }
+  const std::string bytes = Slurp(file);
+  ASSERT_GT(bytes.size(), 13u + 768u);
+  EXPECT_EQ(bytes.substr(0, 6), "GIF89a");
+  EXPECT_EQ(static_cast<uint8_t>(bytes[6]), 16);
+  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 8);
+  EXPECT_NE(bytes.find("NETSCAPE2.0"), std::string::npos);
+  EXPECT_EQ(static_cast<uint8_t>(bytes.back()), 0x3B);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace mjbench::benchmark

@@ -1,0 +1,188 @@
+// The episode runner on reach_target: the oracle solves it, random does not, and a policy that
+// throws, returns NaN or overruns its time fails only its episode, with the reason recorded.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "benchmark/episode_runner.h"
+#include "policy/registry.h"
+
+namespace mjbench::benchmark {
+namespace {
+
+// A test policy: misbehaves as its "mode" option says on the step given by "at", else reaches up.
+class Misbehaving : public policy::Policy {
+ public:
+  explicit Misbehaving(std::string mode) : mode_(std::move(mode)) {}
+  std::string name() const override { return "misbehaving"; }
+  bool uses_images() const override { return mode_ == "images"; }
+  void Reset(const policy::TaskDescription& d) override {
+    step_ = 0;
+    description_ = d;
+  }
+  planner::KeyframeAction Act(const sim::Observation& o) override {
+    ++step_;
+    if (mode_ == "throw") throw std::runtime_error("no idea");
+    planner::KeyframeAction a;
+    a.position = o.low_dim.gripper_position + sim::Vec3(0.02, 0, -0.03);
+    a.orientation = o.low_dim.gripper_orientation;
+    if (mode_ == "nan") a.position.x() = std::nan("");
+    if (mode_ == "slow" && step_ == 1) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    if (mode_ == "images") {
+      if (o.cameras.size() != description_.cameras.size()) throw std::runtime_error("wrong number of cameras");
+      if (o.cameras[0].rgb.size() != 3u * description_.image_width * description_.image_height) {
+        throw std::runtime_error("wrong image size");
+      }
+    }
+    return a;
+  }
+
+ private:
+  std::string mode_;
+  int step_ = 0;
+  policy::TaskDescription description_;
+};
+
+class RunnerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    policy::RegisterPolicy({"misbehaving", "test policy", {"mode"}, [](const policy::PolicyConfig& c) {
+                              return std::make_unique<Misbehaving>(c.options.GetString("mode", ""));
+                            }});
+  }
+  RunnerOptions Options(const std::string& policy, const std::string& mode = "") {
+    RunnerOptions o;
+    o.policy = policy;
+    if (!mode.empty()) o.policy_options = {{"mode", mode}};
+    o.episode_length = 3;
+    o.cameras = {"front"};
+    o.image_size = 32;
+    o.act_timeout_s = 0.5;
+    o.out_dir = dir_;
+    return o;
+  }
+  EpisodeSpec Spec(int episode) {
+    EpisodeSpec s;
+    s.protocol = "runner_test";
+    s.task = "reach_target";
+    s.episode = episode;
+    return s;
+  }
+  void SetUp() override {
+    dir_ = ::testing::TempDir() + "/mjbench_runner_" + std::to_string(::getpid());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(RunnerTest, OracleSolvesAndRecordsAreDeterministic) {
+  EpisodeRunner runner(Options("oracle"));
+  std::vector<std::string> first;
+  for (int k = 0; k < 3; ++k) {
+    const EpisodeRecord r = runner.Run(Spec(k));
+    EXPECT_TRUE(r.success) << r.failure << ": " << r.failure_detail;
+    EXPECT_EQ(r.failure, "");
+    EXPECT_GE(r.steps, 1);
+    EXPECT_FALSE(r.instruction.empty());
+    EXPECT_GT(r.timings.sim_s, 0);
+    EXPECT_GE(r.timings.wall_s, r.timings.reset_s);
+    EXPECT_EQ(r.seed % 2, 1u);  // a test-split seed
+    nlohmann::json j = ToJson(r);
+    j.erase("timings");
+    first.push_back(j.dump());
+  }
+  // Again, in another order, on a fresh runner: the same records.
+  EpisodeRunner again(Options("oracle"));
+  for (int k = 2; k >= 0; --k) {
+    nlohmann::json j = ToJson(again.Run(Spec(k)));
+    j.erase("timings");
+    EXPECT_EQ(j.dump(), first[static_cast<size_t>(k)]);
+  }
+}
+
+TEST_F(RunnerTest, RandomFailsWithAReason) {
+  EpisodeRunner runner(Options("random"));
+  for (int k = 0; k < 3; ++k) {
+    const EpisodeRecord r = runner.Run(Spec(k));
+    EXPECT_FALSE(r.success);
+    EXPECT_FALSE(r.failure.empty());
+    EXPECT_FALSE(r.action_status.empty());
+  }
+}
+
+TEST_F(RunnerTest, ThrowingPolicyFailsItsEpisode) {
+  EpisodeRunner runner(Options("misbehaving", "throw"));
+  const EpisodeRecord r = runner.Run(Spec(0));
+  EXPECT_EQ(r.failure, "policy_error");
+  EXPECT_NE(r.failure_detail.find("no idea"), std::string::npos) << r.failure_detail;
+  EXPECT_EQ(r.steps, 0);
+}
+
+TEST_F(RunnerTest, NanActionFailsItsEpisode) {
+  EpisodeRunner runner(Options("misbehaving", "nan"));
+  const EpisodeRecord r = runner.Run(Spec(0));
+  EXPECT_EQ(r.failure, "policy_nan");
+  EXPECT_NE(r.failure_detail.find("nan"), std::string::npos) << r.failure_detail;
+}
+
+TEST_F(RunnerTest, SlowPolicyTimesOutAndTheNextEpisodeRuns) {
+  EpisodeRunner runner(Options("misbehaving", "slow"));
+  const EpisodeRecord r = runner.Run(Spec(0));
+  EXPECT_EQ(r.failure, "policy_timeout");
+  EXPECT_GE(r.timings.policy_ms_max, 500);
+  EXPECT_EQ(runner.abandoned_calls(), 1);
+  RunnerOptions no_limit = Options("misbehaving", "slow");
+  no_limit.act_timeout_s = 0;
+  EpisodeRunner patient(no_limit);
+  const EpisodeRecord p = patient.Run(Spec(1));
+  EXPECT_NE(p.failure, "policy_timeout");
+  // The runner that gave up builds a new policy and carries on.
+  const EpisodeRecord next = runner.Run(Spec(1));
+  EXPECT_EQ(next.failure, "policy_timeout");  // its first Act sleeps again
+  EXPECT_EQ(runner.abandoned_calls(), 2);
+}
+
+TEST_F(RunnerTest, PolicyWithImagesGetsTheProtocolsCameras) {
+  RunnerOptions o = Options("misbehaving", "images");
+  o.cameras = {"front", "wrist"};
+  EpisodeRunner runner(o);
+  const EpisodeRecord r = runner.Run(Spec(0));
+  EXPECT_NE(r.failure, "policy_error") << r.failure_detail;
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_EQ(r.failure, "max_steps");
+  EXPECT_GT(r.timings.render_ms_mean, 0);
+}
+
+TEST_F(RunnerTest, VideoIsAGifNamedByEpisodeAndOutcome) {
+  RunnerOptions o = Options("oracle");
+  o.video = true;
+  EpisodeRunner runner(o);
+  const EpisodeRecord r = runner.Run(Spec(0));
+  ASSERT_TRUE(r.success);
+  const std::string expected = "videos/reach_target_v" + std::to_string(r.variation) + "_ep0_success.gif";
+  EXPECT_EQ(r.video, expected);
+  const auto size = std::filesystem::file_size(dir_ + "/" + expected);
+  EXPECT_GT(size, 1000u);
+  // Nothing else left behind (the partial file was renamed).
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/videos")) files += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(files, 1);
+}
+
+TEST_F(RunnerTest, UnknownPolicyOrOptionFailsAtConstruction) {
+  EXPECT_THROW(EpisodeRunner(Options("perfect")), std::invalid_argument);
+  RunnerOptions o = Options("oracle");
+  o.policy_options = {{"temperature", "2"}};
+  EXPECT_THROW(EpisodeRunner{o}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mjbench::benchmark
