@@ -55,6 +55,7 @@ add_subdirectory(planner)
 add_subdirectory(tasks)
 add_subdirectory(policy)
 add_subdirectory(benchmark)
+add_subdirectory(results)
 add_subdirectory(cli)
 add_subdirectory(bench)
 

@@ -1,0 +1,7 @@
+# results library: tables (Markdown, LaTeX, CSV, HTML) and SVG plots regenerated from records.
+add_library(mjbench_results
+  plots.cc
+  tables.cc)
+target_include_directories(mjbench_results PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mjbench_results PRIVATE MJBENCH_RESULTS_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(mjbench_results PUBLIC mjbench_benchmark nlohmann_json::nlohmann_json)
