@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
   mjbench::cli::AddRenderCommand(app);
   mjbench::cli::AddTasksCommand(app);
   mjbench::cli::AddDemosCommand(app);
+  mjbench::cli::AddEvalCommand(app);
+  mjbench::cli::AddSweepCommand(app);
+  mjbench::cli::AddTablesCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,119 @@
+// mjbench eval: one policy on one task's test episodes, records appended to OUT.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "benchmark/protocol.h"
+#include "benchmark/sweep.h"
+#include "cli/commands.h"
+#include "policy/registry.h"
+#include "sim/scene.h"
+#include "tasks/registry.h"
+
+namespace mjbench::cli {
+namespace {
+
+struct EvalArgs {
+  std::string task;
+  std::string variation = "all";
+  std::vector<std::string> perturb;
+  std::string policy;
+  std::vector<std::string> policy_opts;
+  std::string method;
+  std::string checkpoint;
+  int episodes = 25;
+  uint64_t seed = 0;
+  int episode_length = 25;
+  std::vector<std::string> cameras = sim::DefaultCameraNames();
+  int size = 128;
+  double act_timeout = 60;
+  bool video = false;
+  std::string out;
+};
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+void RunEval(const EvalArgs& args) {
+  auto task = tasks::MakeTask(args.task);  // unknown tasks fail here, naming the registered ones
+  benchmark::Setting setting;
+  setting.perturbations = benchmark::ParsePerturbations(args.perturb);
+  setting.name = benchmark::SettingName(setting.perturbations);
+  if (args.variation != "all") {
+    const int n = task->variation_count();
+    try {
+      size_t used = 0;
+      setting.variation = std::stoi(args.variation, &used);
+      if (used != args.variation.size()) setting.variation = -2;
+    } catch (const std::exception&) {
+      setting.variation = -2;
+    }
+    if (setting.variation < 0 || setting.variation >= n) {
+      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." + std::to_string(n - 1));
+    }
+  }
+  benchmark::SweepOptions o;
+  o.protocol.name = "eval";
+  o.protocol.description = "mjbench eval";
+  o.protocol.tasks = {args.task};
+  o.protocol.cameras = args.cameras;
+  o.protocol.image_size = args.size;
+  o.protocol.eval_episodes = args.episodes;
+  o.protocol.episode_length = args.episode_length;
+  o.protocol.settings = {setting};
+  o.seeds = 1;
+  o.episodes = args.episodes;
+  o.base_seed = args.seed;
+  o.runner.method = args.method;
+  o.runner.policy = args.policy;
+  o.runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
+  o.runner.checkpoint = args.checkpoint;
+  o.runner.act_timeout_s = args.act_timeout;
+  o.runner.video = args.video;
+  o.runner.out_dir = args.out;
+  const benchmark::SweepSummary s = benchmark::RunSweep(o);
+  std::printf("eval %s with %s: %d episodes run, %d successes", args.task.c_str(), args.policy.c_str(), s.run,
+              s.successes);
+  if (s.already_done > 0) std::printf(" (%d already recorded, skipped)", s.already_done);
+  std::printf("\n");
+  for (const auto& [reason, count] : s.failures) std::printf("  %-18s %d\n", reason.c_str(), count);
+  if (!setting.perturbations.empty()) {
+    std::printf("perturbations %s recorded but not applied to the scene (not implemented yet)\n",
+                Join(setting.perturbations).c_str());
+  }
+  std::printf("records in %s/%s\n", args.out.c_str(), benchmark::RecordsFileName(0, 1).c_str());
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("eval", "Evaluate a policy on one task's test episodes (records to OUT)");
+  cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
+  cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
+  cmd->add_option("--perturb", args->perturb,
+                  "COLOSSEUM factors, comma-separated: " + Join(benchmark::PerturbationNames()) +
+                      ". Validated and recorded, NOT applied to the scene yet")
+      ->delimiter(',');
+  cmd->add_option("--policy", args->policy, "Policy: " + Join(policy::PolicyNames()))->required();
+  cmd->add_option("--policy-opt", args->policy_opts, "Policy option KEY=VALUE (repeatable)");
+  cmd->add_option("--method", args->method, "Row label in tables (default: the policy name)");
+  cmd->add_option("--checkpoint", args->checkpoint, "Policy checkpoint file (its hash goes into the records)");
+  cmd->add_option("--episodes", args->episodes, "Test episodes")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->seed, "Base seed of the test episode seeds");
+  cmd->add_option("--episode-length", args->episode_length, "Keyframe actions per episode")->check(CLI::PositiveNumber);
+  cmd->add_option("--cameras", args->cameras, "Observation cameras")
+      ->check(CLI::IsMember(sim::AllCameraNames()))
+      ->delimiter(',');
+  cmd->add_option("--size", args->size, "Image width and height")->check(CLI::Range(16, 1024));
+  cmd->add_option("--act-timeout", args->act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
+  cmd->add_flag("--video", args->video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
+  cmd->add_option("--out", args->out, "Output directory (records-0of1.jsonl; re-running resumes)")->required();
+  cmd->callback([args] { RunEval(*args); });
+}
+
+}  // namespace mjbench::cli

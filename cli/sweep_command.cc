@@ -1,0 +1,90 @@
+// mjbench sweep: every test episode of a protocol for one policy, on worker processes; resumable.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "benchmark/protocol.h"
+#include "benchmark/sweep.h"
+#include "cli/commands.h"
+#include "policy/registry.h"
+
+namespace mjbench::cli {
+namespace {
+
+struct SweepArgs {
+  std::string protocol;
+  std::string policy;
+  std::vector<std::string> policy_opts;
+  std::string method;
+  std::string checkpoint;
+  int seeds = 0;
+  int episodes = 0;
+  int workers = 1;
+  std::string shard = "0/1";
+  double act_timeout = 60;
+  bool video = false;
+  std::string out;
+};
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+void RunSweepCommand(const SweepArgs& args) {
+  benchmark::SweepOptions o;
+  o.protocol = benchmark::LoadProtocol(args.protocol);
+  std::tie(o.shard_index, o.shard_count) = benchmark::ParseShard(args.shard);
+  o.seeds = args.seeds;
+  o.episodes = args.episodes;
+  o.workers = args.workers;
+  o.runner.method = args.method;
+  o.runner.policy = args.policy;
+  o.runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
+  o.runner.checkpoint = args.checkpoint;
+  o.runner.act_timeout_s = args.act_timeout;
+  o.runner.video = args.video;
+  o.runner.out_dir = args.out;
+  const benchmark::SweepSummary s = benchmark::RunSweep(o);
+  std::printf("%s with %s (shard %s): %d episodes planned, %d already recorded, %d run, %d successes, %.1f s\n",
+              o.protocol.name.c_str(), args.policy.c_str(), args.shard.c_str(), s.planned, s.already_done, s.run,
+              s.successes, s.wall_s);
+  for (const auto& [reason, count] : s.failures) std::printf("  %-18s %d\n", reason.c_str(), count);
+  bool perturbed = false;
+  for (const auto& setting : o.protocol.settings) perturbed |= !setting.perturbations.empty();
+  if (perturbed) std::printf("perturbation settings are recorded but not applied to the scene (not implemented yet)\n");
+  std::printf("records in %s/ (tables: mjbench tables %s)\n", args.out.c_str(), args.out.c_str());
+}
+
+}  // namespace
+
+void AddSweepCommand(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand("sweep", "Evaluate a policy on every test episode of a protocol (resumable)");
+  cmd->add_option("--protocol", args->protocol,
+                  "Protocol name (" + Join(benchmark::BuiltinProtocolNames()) + ") or a JSON file")
+      ->required();
+  cmd->add_option("--policy", args->policy, "Policy: " + Join(policy::PolicyNames()))->required();
+  cmd->add_option("--policy-opt", args->policy_opts, "Policy option KEY=VALUE (repeatable)");
+  cmd->add_option("--method", args->method, "Row label in tables (default: the policy name)");
+  cmd->add_option("--checkpoint", args->checkpoint,
+                  "Policy checkpoint; '{seed}' in it is replaced by the seed index (training seed)");
+  cmd->add_option("--seeds", args->seeds, "Seed indices (training seeds; default: the protocol's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", args->episodes, "Test episodes per task and setting (default: the protocol's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--workers", args->workers, "Worker processes")->check(CLI::Range(1, 256));
+  cmd->add_option("--shard", args->shard, "Run shard I of N (I/N); shards write separate files that merge");
+  cmd->add_option("--act-timeout", args->act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
+  cmd->add_flag("--video", args->video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
+  cmd->add_option("--out", args->out, "Output directory (records-<I>of<N>.jsonl; re-running resumes)")->required();
+  cmd->footer(
+      "Test episodes are the same scenes for every method and seed index: seed = EpisodeSeed(task, test, k). "
+      "COLOSSEUM perturbation settings are recorded in the records but not applied to the scene yet.");
+  cmd->callback([args] { RunSweepCommand(*args); });
+}
+
+}  // namespace mjbench::cli
