@@ -11,6 +11,9 @@ using TaskFactory = std::unique_ptr<Task> (*)();
 // One line per task: declares its factory and lists it.
 #define MJBENCH_TASKS(X) \
   X(reach_target)        \
+  X(close_jar) \
+  X(meat_off_grill) \
+  X(stack_blocks) \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
