@@ -14,6 +14,10 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(close_jar) \
   X(meat_off_grill) \
   X(stack_blocks) \
+  X(push_buttons) \
+  X(slide_block_to_color_target) \
+  X(reach_and_drag) \
+  X(sweep_to_dustpan_of_size) \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();

@@ -1,0 +1,239 @@
+// sweep_to_dustpan_of_size: sweep the dirt into the tall or the short dustpan with the broom
+// (FORK rlbench/tasks/sweep_to_dustpan_of_size.py, new in the PerAct fork).
+//
+// Five flakes of dirt lie on the table; two dustpans face them, one on the robot's side of the
+// dirt and one beside it (which stands where is drawn per episode): a tall one (larger, high walls,
+// an upright pole) and a short one (smaller, low walls, a stub handle). A broom lies beyond the
+// dirt, its head on the table and its handle sloping up. Two variations: the dustpan's size.
+// Success: all five flakes' origins inside the chosen dustpan (on its floor, between its walls).
+//
+// The dustpans' floors are raised 3 mm with a shallow ramp at the entry that the flakes slide up.
+// The expert grasps the handle from above, turns the broom so that its head faces the chosen
+// pan, lowers it behind the dirt and sweeps in one stroke: along the table, up the ramp, into
+// the pan. The sloping handle clears the dustpans' walls while the broom turns.
+//
+// Differences: the scene is ours (RLBench's is a scene file); the base turns by at most
+// +-pi/8 and stays near the table's middle so that the broom's strokes stay in reach.
+#include <algorithm>
+#include <cmath>
+
+#include "tasks/push_parts.h"
+#include "tasks/task.h"
+
+namespace mjbench::tasks {
+namespace {
+
+constexpr int kDirt = 5;
+const sim::Vec3 kDirtHalf(0.009, 0.009, 0.005);  // flat flakes: a push does not tip them
+// Broom, in its own frame: origin at the bristles' bottom centre, x from the head towards the
+// handle, which rises from the head's back at kHandleSlope.
+const sim::Vec3 kBristlesHalf(0.02, 0.075, 0.012);
+const sim::Vec3 kBackHalf(0.02, 0.08, 0.008);
+constexpr double kHandleRadius = 0.009;
+constexpr double kHandleLength = 0.24;
+constexpr double kHandleSlope = M_PI / 6;
+const sim::Vec3 kHandleFoot(0.0, 0.0, 0.035);
+constexpr double kGripAlong = 0.21;  // where the fingers close, along the handle
+sim::Vec3 HandleAxis() { return sim::Vec3(std::cos(kHandleSlope), 0, std::sin(kHandleSlope)); }
+// Dustpans, in their own frame: origin at the floor's centre on the table, x from the entry in.
+constexpr double kFloorTop = 0.003;
+constexpr double kRampLength = 0.02;
+constexpr double kWall = 0.004;  // half thickness
+constexpr double kEntry = 0.12;  // base origin to a pan's entry
+struct PanSize {
+  const char* name;
+  double depth, width, wall_height;
+};
+const PanSize kPans[] = {{"tall", 0.12, 0.21, 0.06}, {"short", 0.10, 0.18, 0.03}};
+
+std::string Pan(int k) { return std::string("dustpan_") + kPans[k].name; }
+std::string Dirt(int k) { return "dirt" + std::to_string(k); }
+// The two places a dustpan can stand, as the direction from the dirt to it in the base frame:
+// on the robot's side, and to the left. Its entry faces the dirt.
+double SlotAngle(int slot) { return slot == 0 ? M_PI : M_PI / 2; }
+
+sim::Body MakePan(int k) {
+  const PanSize& s = kPans[k];
+  const sim::Rgba body = {0.15, 0.45, 0.3, 1}, dark = {0.1, 0.3, 0.2, 1};
+  sim::Body pan;
+  pan.name = Pan(k);
+  const std::string n = pan.name;
+  pan.geoms.push_back(parts::Box(n + "_floor", sim::Vec3(s.depth / 2, s.width / 2, kFloorTop / 2),
+                                 sim::Vec3(0, 0, kFloorTop / 2), body));
+  // The ramp: a thin plate whose top runs from the table at the entry up to the floor.
+  const double angle = std::atan2(kFloorTop, kRampLength), t = 0.0015;
+  const sim::Vec3 mid_top(-s.depth / 2 - kRampLength / 2, 0, kFloorTop / 2);
+  const sim::Vec3 normal(-std::sin(angle), 0, std::cos(angle));
+  sim::Geom ramp = parts::Box(n + "_ramp", sim::Vec3(std::hypot(kRampLength, kFloorTop) / 2, s.width / 2, t),
+                              mid_top - t * normal, body);
+  ramp.quat = sim::Quat(Eigen::AngleAxisd(-angle, sim::Vec3::UnitY()));
+  pan.geoms.push_back(ramp);
+  const double h = s.wall_height;
+  for (double side : {-1.0, 1.0}) {
+    pan.geoms.push_back(parts::Box(n + (side < 0 ? "_wall_right" : "_wall_left"), sim::Vec3(s.depth / 2, kWall, h / 2),
+                                   sim::Vec3(0, side * (s.width / 2 + kWall), h / 2), body));
+  }
+  pan.geoms.push_back(parts::Box(n + "_wall_back", sim::Vec3(kWall, s.width / 2 + 2 * kWall, h / 2),
+                                 sim::Vec3(s.depth / 2 + kWall, 0, h / 2), body));
+  if (k == 0) {  // an upright pole
+    pan.geoms.push_back(parts::Cylinder(n + "_pole", 0.01, 0.12, sim::Vec3(s.depth / 2 + kWall, 0, h + 0.12), dark));
+  } else {  // a stub handle sticking out behind
+    pan.geoms.push_back(parts::Cylinder(n + "_handle", 0.01, 0.04, sim::Vec3(s.depth / 2 + 2 * kWall + 0.04, 0, h / 2),
+                                        dark, sim::Quat(Eigen::AngleAxisd(M_PI / 2, sim::Vec3::UnitY()))));
+  }
+  return pan;
+}
+
+class SweepToDustpanOfSize : public Task {
+ public:
+  std::string name() const override { return "sweep_to_dustpan_of_size"; }
+  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
+  int variation_count() const override { return 2; }
+  ColosseumObjects colosseum_objects() const override { return {{"broom"}, {"dustpan_tall", "dustpan_short"}}; }
+  std::pair<double, double> base_rotation_bounds() const override { return {-M_PI / 8, M_PI / 8}; }
+  sim::Bounds base_region() const override {
+    return {sim::Vec3(0.12, -0.15, sim::TableGeometry::kTopZ), sim::Vec3(0.2, 0.15, sim::TableGeometry::kTopZ)};
+  }
+
+  std::vector<std::string> Instructions(int variation) const override {
+    const std::string s = kPans[variation].name;
+    return {"sweep dirt to the " + s + " dustpan", "sweep the dirt up into the " + s + " dustpan",
+            "use the broom to brush the dirt into the " + s + " dustpan", "clean up the dirt with the " + s + " pan"};
+  }
+
+  void Build(sim::SceneBuilder& builder, sim::Body& base) const override {
+    for (int k = 0; k < 2; ++k) base.children.push_back(MakePan(k));
+
+    sim::Body broom;
+    broom.name = "broom";
+    broom.joints.push_back(parts::Free("broom_joint"));
+    sim::Geom bristles =
+        parts::Box("broom_bristles", kBristlesHalf, sim::Vec3(0, 0, kBristlesHalf.z()), {0.85, 0.7, 0.35, 1});
+    bristles.mass = 0.15;
+    sim::Geom back = parts::Box("broom_back", kBackHalf, sim::Vec3(0, 0, 2 * kBristlesHalf.z() + kBackHalf.z()),
+                                {0.45, 0.25, 0.1, 1});
+    back.mass = 0.05;
+    sim::Geom handle = parts::Cylinder("broom_handle", kHandleRadius, kHandleLength / 2,
+                                       kHandleFoot + kHandleLength / 2 * HandleAxis(), {0.6, 0.15, 0.1, 1},
+                                       sim::Quat(Eigen::AngleAxisd(M_PI / 2 - kHandleSlope, sim::Vec3::UnitY())));
+    handle.mass = 0.02;  // light: the broom stands on its bristles
+    broom.geoms = {bristles, back, handle};
+    builder.AddBody(broom);
+    builder.AddGraspable("broom");
+
+    for (int k = 0; k < kDirt; ++k) {
+      sim::Body d;
+      d.name = Dirt(k);
+      d.joints.push_back(parts::Free(Dirt(k) + "_joint"));
+      sim::Geom g = parts::Box(Dirt(k) + "_geom", kDirtHalf, sim::Vec3::Zero(), {0.3, 0.22, 0.15, 1});
+      g.mass = 0.05;
+      d.geoms.push_back(g);
+      builder.AddBody(d);
+    }
+  }
+
+  void InitEpisode(Episode& e, sim::Rng& rng) const override {
+    // Dirt in a patch narrower than the broom's head, at least 2.5 cm apart.
+    std::vector<sim::Vec3> placed;
+    for (int k = 0; k < kDirt; ++k) {
+      sim::Vec3 p;
+      for (int tries = 0;; ++tries) {
+        if (tries > 200) throw PlacementError("dirt does not fit its patch");
+        p = sim::Vec3(rng.Uniform(-0.04, 0.04), rng.Uniform(-0.04, 0.04), kDirtHalf.z() + parts::kDrop);
+        bool far = true;
+        for (const sim::Vec3& q : placed) far &= (p - q).head<2>().norm() >= 0.025;
+        if (far) break;
+      }
+      placed.push_back(p);
+      e.PlaceFree(Dirt(k), e.ToWorld(p), e.ToWorld(parts::Yaw(rng.Uniform(-M_PI, M_PI))));
+    }
+    // The dustpans on their slots, in an order drawn per episode.
+    const int near = static_cast<int>(rng.Below(2));
+    for (int k = 0; k < 2; ++k) {
+      const double a = SlotAngle(k == near ? 0 : 1);
+      const double d = kEntry + kPans[k].depth / 2;
+      e.PlaceStatic(Pan(k), sim::Vec3(d * std::cos(a), d * std::sin(a), 0), parts::Yaw(a));  // base frame
+    }
+    // The broom beyond the dirt, its handle pointing away from the robot.
+    const sim::Vec3 head(0.1 + rng.Uniform(-0.01, 0.01), rng.Uniform(-0.015, 0.015), parts::kDrop);
+    e.PlaceFree("broom", e.ToWorld(head), e.ToWorld(parts::Yaw(rng.Uniform(-0.15, 0.15))));
+    e.sim().Forward();
+    for (const planner::KeyframeAction& k : Expert(e)) parts::RequireReach(e, k.position);
+  }
+
+  ConditionPtr Success(const Episode& e) const override {
+    const PanSize& s = kPans[e.variation()];
+    const double h = 0.025;
+    const Volume inside{Pan(e.variation()), sim::Vec3(0, 0, kFloorTop + h), sim::Vec3(s.depth / 2, s.width / 2, h)};
+    std::vector<ConditionPtr> all;
+    for (int k = 0; k < kDirt; ++k) all.push_back(Detected(Dirt(k), inside));
+    return AllOf(all);
+  }
+
+  std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
+    const sim::Pose broom = e.BodyPose("broom");
+    const sim::Vec3 bx = broom.orientation * sim::Vec3::UnitX();
+    const double broom_yaw = std::atan2(bx.y(), bx.x());
+    const sim::Vec3 grasp = broom.position + broom.orientation * (kHandleFoot + kGripAlong * HandleAxis());
+
+    // The stroke runs along the chosen pan's axis, from behind the dirt into the pan.
+    const PanSize& size = kPans[e.variation()];
+    const sim::Pose pan = e.BodyPose(Pan(e.variation()));
+    sim::Vec3 s = pan.orientation * sim::Vec3::UnitX();
+    s.z() = 0;
+    s.normalize();
+    const double turn = parts::WrapAngle(std::atan2(-s.y(), -s.x()) - broom_yaw);  // handle trails the head
+    const double table = sim::TableGeometry::kTopZ;
+    const double hd = kBristlesHalf.x();
+    // Head positions (bottom centre) as distance along the stroke from the pan's centre, and
+    // height of the bristles above the table.
+    const double to_origin = -(kEntry + size.depth / 2);
+    const double ramp_foot = -size.depth / 2 - kRampLength;
+    const std::vector<std::pair<double, double>> stroke = {
+        {to_origin - 0.085, 0.002},                         // behind the dirt
+        {ramp_foot - 0.005 - hd, 0.002},                    // along the table to the ramp
+        {-size.depth / 2 - hd, kFloorTop + 0.0035},         // up the ramp
+        {size.depth / 2 - 0.045 - hd, kFloorTop + 0.0035},  // into the pan
+    };
+
+    // Either way round of the symmetric grasp; keep the one that keeps the wrist nearer the middle.
+    std::vector<planner::KeyframeAction> best;
+    double best_cost = 1e9;
+    const double y0 = parts::SymmetricYaw(broom_yaw);
+    for (double grasp_yaw : {y0, parts::WrapAngle(y0 + M_PI)}) {
+      const sim::Quat g = TopDownGrasp(grasp_yaw);
+      const sim::Vec3 rel = g.conjugate() * (broom.position - grasp);  // broom origin in the tool frame
+      const double sweep_yaw = parts::WrapAngle(grasp_yaw + turn);
+      const sim::Quat d = TopDownGrasp(sweep_yaw);
+      const sim::Vec3 up(0, 0, 0.1);
+      std::vector<planner::KeyframeAction> keys;
+      double cost = 0.0;
+      auto add = [&](const sim::Vec3& p, double yaw, bool open, bool ignore) {
+        keys.push_back(Keyframe(p, TopDownGrasp(yaw), open, ignore));
+        cost = std::max(cost, std::abs(parts::WristEstimate(e, p, yaw)));
+      };
+      add(grasp + up, grasp_yaw, true, false);
+      add(grasp, grasp_yaw, true, true);
+      add(grasp, grasp_yaw, false, true);
+      add(grasp + up, grasp_yaw, false, true);
+      for (size_t i = 0; i < stroke.size(); ++i) {
+        sim::Vec3 head = pan.position + stroke[i].first * s;
+        head.z() = table + stroke[i].second;
+        const sim::Vec3 tool = head - d * rel;
+        if (i == 0) add(tool + up, sweep_yaw, false, false);
+        add(tool, sweep_yaw, false, true);
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = keys;
+      }
+    }
+    return best;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Task> Make_sweep_to_dustpan_of_size() { return std::make_unique<SweepToDustpanOfSize>(); }
+
+}  // namespace mjbench::tasks

@@ -1,0 +1,72 @@
+// push_buttons: the buttons must be pushed in the named order; a distractor does not count.
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
+
+namespace mjbench::tasks {
+namespace {
+
+// The expert presses button k with keyframes 3k .. 3k + 2 (hover, press, back up).
+void PressButton(TaskWorld& world, const std::vector<planner::KeyframeAction>& keys, int k, bool* solved) {
+  for (int i = 3 * k; i < 3 * k + 3; ++i) {
+    const StepOutcome s = world.Step(keys[i]);
+    ASSERT_TRUE(s.action.ok()) << s.action.message;
+    *solved = *solved || s.success;
+  }
+}
+
+TEST(PushButtonsTest, WrongOrderDoesNotSolve) {
+  TaskWorld world(MakeTask("push_buttons"));
+  const uint64_t seed = EpisodeSeed("push_buttons", Split::kTest, 3);
+  world.Reset(1, seed);  // variation 1: push the first two buttons, in order
+  const auto keys = world.task().Expert(world.episode());
+  ASSERT_EQ(keys.size(), 6u);
+  bool solved = false;
+  PressButton(world, keys, 1, &solved);
+  PressButton(world, keys, 0, &solved);
+  EXPECT_GT(world.steps_taken(), 0);
+  EXPECT_FALSE(solved);
+  EXPECT_FALSE(world.Success());
+  // Both buttons did move: the order is what failed.
+  world.Reset(1, seed);
+  EXPECT_FALSE(world.Success());
+  solved = false;
+  PressButton(world, keys, 0, &solved);
+  EXPECT_FALSE(solved);
+  PressButton(world, keys, 1, &solved);
+  EXPECT_TRUE(solved);
+}
+
+TEST(PushButtonsTest, DistractorButtonDoesNotSolve) {
+  TaskWorld world(MakeTask("push_buttons"));
+  const uint64_t seed = EpisodeSeed("push_buttons", Split::kTest, 4);
+  world.Reset(0, seed);  // variation 0: push the first button only
+  const std::vector<planner::KeyframeAction> one = world.task().Expert(world.episode());
+  ASSERT_EQ(one.size(), 3u);
+  // The same scene asked for all three: its keyframes 6..8 press the third button.
+  const double before = world.episode().Joint("button2_joint");
+  std::vector<planner::KeyframeAction> press_third;
+  const sim::Vec3 shift =
+      world.episode().BodyPose("button2_plate").position - world.episode().BodyPose("button0_plate").position;
+  for (planner::KeyframeAction k : one) {
+    k.position += shift;
+    press_third.push_back(k);
+  }
+  bool solved = false;
+  double lowest = before;
+  for (const auto& k : press_third) {
+    const StepOutcome s = world.Step(k);
+    ASSERT_TRUE(s.action.ok()) << s.action.message;
+    solved = solved || s.success;
+    lowest = std::min(lowest, world.episode().Joint("button2_joint"));
+  }
+  EXPECT_FALSE(solved);
+  EXPECT_FALSE(world.Success());
+  EXPECT_LT(lowest, before - 0.001);  // the distractor was pressed
+}
+
+}  // namespace
+}  // namespace mjbench::tasks

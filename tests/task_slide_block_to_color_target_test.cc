@@ -1,0 +1,43 @@
+// slide_block_to_color_target: pushing the block onto a square of another colour does not solve.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
+
+namespace mjbench::tasks {
+namespace {
+
+TEST(SlideBlockToColorTargetTest, WrongSquareDoesNotSolve) {
+  TaskWorld world(MakeTask("slide_block_to_color_target"));
+  int checked = 0;
+  for (int k = 0; k < 8; ++k) {
+    const int variation = k % 4;
+    const uint64_t seed = EpisodeSeed("slide_block_to_color_target", Split::kTest, 10 + k);
+    world.Reset(variation, seed);
+    // The expert of another variation, in this very scene, pushes the block onto another square.
+    const int wrong = (variation + 1 + k % 3) % 4;
+    Episode other(world.sim(), wrong, seed);
+    other.set_base(world.episode().base());
+    bool ran = true, solved = false;
+    for (const auto& key : world.task().Expert(other)) {
+      const StepOutcome s = world.Step(key);
+      ran &= s.action.ok();
+      solved |= s.success;
+      if (!ran) break;
+    }
+    if (!ran) continue;  // that push is out of reach in this scene
+    ++checked;
+    EXPECT_FALSE(solved) << "variation " << variation << " pushed to " << wrong;
+    EXPECT_FALSE(world.Success());
+    // The block did reach the wrong square.
+    const ConditionPtr there = world.task().Success(other);
+    there->Reset(world.sim());
+    EXPECT_TRUE(there->Met(world.sim())) << "variation " << variation << " pushed to " << wrong;
+  }
+  EXPECT_GE(checked, 5);
+}
+
+}  // namespace
+}  // namespace mjbench::tasks
