@@ -86,7 +86,8 @@ class Episode {
   sim::Pose BodyPose(const std::string& body) const { return sim_.BodyPose(scene().BodyId(body)); }
   // Writes the pose of a top-level body with a free joint (velocities zero).
   void PlaceFree(const std::string& body, const sim::Vec3& position, const sim::Quat& orientation);
-  // Moves a top-level static body (no joint) by rewriting its model pose.
+  // Moves a static body (no joint of its own) by rewriting its model pose, which is relative to
+  // its parent: the world for a top-level body, the task base for the base's children.
   void PlaceStatic(const std::string& body, const sim::Vec3& position, const sim::Quat& orientation);
   void SetJoint(const std::string& joint, double value);
   double Joint(const std::string& joint) const;
