@@ -202,7 +202,6 @@ void EpisodeRunner::PolicyFor(int seed_index, EpisodeRecord& record) {
 }
 
 EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
-  const Clock::time_point start = Clock::now();
   EpisodeRecord r;
   r.method = options_.method;
   r.policy = options_.policy;
@@ -221,6 +220,7 @@ EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
   PolicyFor(spec.seed_index, r);
   World& w = WorldFor(spec.task);
   tasks::TaskWorld& world = *w.world;
+  const Clock::time_point start = Clock::now();  // the episode's wall time leaves out compiling the scene
   const int n_var = world.task().variation_count();
   r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
   r.variation = spec.variation >= 0 ? spec.variation : tasks::VariationForSeed(r.seed, n_var);

@@ -27,7 +27,8 @@ struct EpisodeTimings {
   double render_ms_mean = 0;   // observation rendering per action (0 when the policy takes no images)
   double reset_s = 0;          // episode set-up
   double sim_s = 0;            // simulated time
-  double wall_s = 0;           // the whole episode, set-up included
+  double wall_s = 0;           // the whole episode with its set-up (a worker's first episode of a task
+                               // does not include compiling the scene)
 };
 
 struct EpisodeRecord {
