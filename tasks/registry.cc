@@ -14,8 +14,11 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(close_jar) \
   X(meat_off_grill) \
   X(stack_blocks) \
+  X(open_drawer)         \
   X(push_buttons) \
   X(slide_block_to_color_target) \
+  X(put_item_in_drawer)  \
+  X(turn_tap)            \
   X(reach_and_drag) \
   X(sweep_to_dustpan_of_size) \
   /* end of the task list */
