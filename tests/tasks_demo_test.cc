@@ -80,7 +80,8 @@ TEST(DemoTest, CorruptFilesAreClearErrors) {
 // dense trajectory. An expert keyframe is the arm coming to rest at its pose and, when the
 // gripper changes there, the fingers moving afterwards: the heuristic marks the arm stopping
 // and/or the gripper state flipping, so a discovered keyframe matches an expert keyframe when it
-// falls in that window (from two ticks before the arm stops to the action's end).
+// falls in that window (from four ticks, 200 ms, before the arm stops to the action's end: the
+// heuristic's 0.1 rad/s threshold is met while the arm settles onto the pose).
 TEST(DemoTest, KeyframeDiscoveryRecoversTheExpertKeyframes) {
   int checked = 0;
   for (const std::string& name : TaskNames()) {
@@ -110,7 +111,7 @@ TEST(DemoTest, KeyframeDiscoveryRecoversTheExpertKeyframes) {
           break;
         }
       }
-      windows.push_back({arm_stop - 2, end});
+      windows.push_back({arm_stop - 4, end});  // the last 200 ms of the approach are already slow
       start = end;
     }
     for (const auto& [lo, hi] : windows) {
