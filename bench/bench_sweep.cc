@@ -2,7 +2,7 @@
 // tasks of multi_task_18, and the extrapolated time of the full oracle sweep (18 tasks x 25
 // episodes = 450). Prints figures and the load average; asserts nothing.
 //
-//   bench_sweep [episodes_per_task=4] [max_workers=2]
+//   bench_sweep [episodes_per_task=6] [max_workers=2]
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -42,7 +42,7 @@ double ChildCpuSeconds() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int episodes = argc > 1 ? std::atoi(argv[1]) : 4;
+  const int episodes = argc > 1 ? std::atoi(argv[1]) : 6;
   const int max_workers = argc > 2 ? std::atoi(argv[2]) : 2;
   benchmark::Protocol full = benchmark::LoadProtocol("multi_task_18");
   benchmark::Protocol p = full;
@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
     const double full_min = registered_min * static_cast<double>(full.tasks.size()) / static_cast<double>(p.tasks.size());
     std::printf("%d worker(s): %d episodes in %.1f s = %.1f episodes/min (%d successes)%s\n", workers, s.run, wall, rate,
                 s.successes, workers > 1 ? (", " + std::to_string(rate / rate1).substr(0, 4) + "x one worker").c_str() : "");
-    std::printf("  workers' CPU time: %.2f s per episode\n",
-                cpu / s.run);
+    // Cores the workers actually got: below the worker count when others load the machine.
+    std::printf("  workers' CPU time: %.2f s per episode; %.2f cores busy on average\n", cpu / s.run, cpu / wall);
     std::printf("  extrapolated oracle sweep at 25 episodes: %zu registered tasks %.1f min; all 18 tasks (450 episodes) "
                 "%.1f min\n",
                 p.tasks.size(), registered_min, full_min);
