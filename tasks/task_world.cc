@@ -14,7 +14,9 @@ uint64_t Mix(uint64_t x) {  // splitmix64 finaliser
   return x ^ (x >> 31);
 }
 
-uint64_t Fnv1a(const std::string& s) {
+// A 64-bit string hash of the FNV-1a form. Its offset basis is not FNV's standard one; episode
+// seeds are defined by this exact function, so it stays as it is.
+uint64_t StringHash(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
   return h;
@@ -34,7 +36,7 @@ Split ParseSplit(const std::string& name) {
 
 uint64_t EpisodeSeed(const std::string& task, Split split, uint64_t index, uint64_t base_seed) {
   // Mix into 63 bits, then the lowest bit carries the split.
-  const uint64_t mixed = Mix(Fnv1a(task) ^ Mix(base_seed) ^ Mix(index * 0x100000001B3ull + 7));
+  const uint64_t mixed = Mix(StringHash(task) ^ Mix(base_seed) ^ Mix(index * 0x100000001B3ull + 7));
   return (mixed << 1) | (split == Split::kTest ? 1u : 0u);
 }
 
