@@ -2,17 +2,14 @@
 
 #include <stdexcept>
 
+#include "sim/random.h"
+
 #include "sim/mujoco_guard.h"
 
 namespace mjbench::tasks {
 namespace {
 
-uint64_t Mix(uint64_t x) {  // splitmix64 finaliser
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+uint64_t Mix(uint64_t x) { return sim::SplitMix64(x); }
 
 // A 64-bit string hash of the FNV-1a form. Its offset basis is not FNV's standard one; episode
 // seeds are defined by this exact function, so it stays as it is.
