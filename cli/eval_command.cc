@@ -32,12 +32,6 @@ struct EvalArgs {
   std::string out;
 };
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 void RunEval(const EvalArgs& args) {
   auto task = tasks::MakeTask(args.task);  // unknown tasks fail here, naming the registered ones
   benchmark::Setting setting;

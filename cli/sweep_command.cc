@@ -28,12 +28,6 @@ struct SweepArgs {
   std::string out;
 };
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 void RunSweepCommand(const SweepArgs& args) {
   benchmark::SweepOptions o;
   o.protocol = benchmark::LoadProtocol(args.protocol);

@@ -9,12 +9,6 @@
 namespace mjbench::cli {
 namespace {
 
-std::string Join(const std::vector<std::string>& items, const char* sep) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : sep) + s;
-  return out;
-}
-
 void ListTasks() {
   std::printf("%-32s %-10s %s\n", "task", "variations", "suites");
   for (const std::string& name : tasks::TaskNames()) {

@@ -1,4 +1,5 @@
 #include "results/plots.h"
+#include "results/tables.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -21,20 +22,6 @@ std::string F(double v) {
   return buf;
 }
 
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 // The frame both charts share: y axis 0..100 % with grid lines, title, legend.
 struct Frame {
   double left = 60, top = 50, plot_w = 600, plot_h = 260, bottom = 150;
@@ -47,14 +34,14 @@ void Open(std::ostringstream& o, const Frame& f, const std::string& title, const
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << F(f.width()) << "\" height=\"" << F(f.height())
     << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    << "<text x=\"" << F(f.left) << "\" y=\"24\" font-size=\"14\">" << Escape(title) << "</text>\n";
+    << "<text x=\"" << F(f.left) << "\" y=\"24\" font-size=\"14\">" << EscapeHtml(title) << "</text>\n";
   for (int p = 0; p <= 100; p += 20) {
     o << "<line x1=\"" << F(f.left) << "\" x2=\"" << F(f.left + f.plot_w) << "\" y1=\"" << F(f.Y(p)) << "\" y2=\""
       << F(f.Y(p)) << "\" stroke=\"#dddddd\"/>\n"
       << "<text x=\"" << F(f.left - 6) << "\" y=\"" << F(f.Y(p) + 4) << "\" text-anchor=\"end\">" << p << "</text>\n";
   }
   o << "<text transform=\"translate(16," << F(f.top + f.plot_h / 2) << ") rotate(-90)\" text-anchor=\"middle\">"
-    << Escape(y_label) << "</text>\n"
+    << EscapeHtml(y_label) << "</text>\n"
     << "<line x1=\"" << F(f.left) << "\" x2=\"" << F(f.left) << "\" y1=\"" << F(f.top) << "\" y2=\""
     << F(f.top + f.plot_h) << "\" stroke=\"black\"/>\n"
     << "<line x1=\"" << F(f.left) << "\" x2=\"" << F(f.left + f.plot_w) << "\" y1=\"" << F(f.top + f.plot_h)
@@ -66,7 +53,7 @@ void Legend(std::ostringstream& o, const Frame& f, const std::vector<std::string
     const double y = f.top + 16.0 * static_cast<double>(i);
     o << "<rect x=\"" << F(f.left + f.plot_w + 16) << "\" y=\"" << F(y) << "\" width=\"10\" height=\"10\" fill=\""
       << kColors[i % 10] << "\"/>\n"
-      << "<text x=\"" << F(f.left + f.plot_w + 32) << "\" y=\"" << F(y + 9) << "\">" << Escape(labels[i]) << "</text>\n";
+      << "<text x=\"" << F(f.left + f.plot_w + 32) << "\" y=\"" << F(y + 9) << "\">" << EscapeHtml(labels[i]) << "</text>\n";
   }
 }
 
@@ -92,8 +79,8 @@ std::string BarChartSvg(const Table& table) {
       const double v = std::clamp(cell.mean, 0.0, 100.0);
       const double x = x0 + bar_w * static_cast<double>(r);
       o << "<rect x=\"" << F(x) << "\" y=\"" << F(f.Y(v)) << "\" width=\"" << F(bar_w - 1) << "\" height=\""
-        << F(f.Y(0) - f.Y(v)) << "\" fill=\"" << kColors[r % 10] << "\"><title>" << Escape(table.rows[r].label) << ", "
-        << Escape(table.columns[columns[g]]) << ": " << F(cell.mean) << "</title></rect>\n";
+        << F(f.Y(0) - f.Y(v)) << "\" fill=\"" << kColors[r % 10] << "\"><title>" << EscapeHtml(table.rows[r].label) << ", "
+        << EscapeHtml(table.columns[columns[g]]) << ": " << F(cell.mean) << "</title></rect>\n";
       if (cell.has_std && cell.std > 0) {
         const double cx = x + (bar_w - 1) / 2;
         o << "<line x1=\"" << F(cx) << "\" x2=\"" << F(cx) << "\" y1=\"" << F(f.Y(std::min(100.0, v + cell.std)))
@@ -102,7 +89,7 @@ std::string BarChartSvg(const Table& table) {
     }
     const double cx = x0 + bar_w * static_cast<double>(bars) / 2;
     o << "<text transform=\"translate(" << F(cx) << "," << F(f.top + f.plot_h + 10) << ") rotate(45)\">"
-      << Escape(table.columns[columns[g]]) << "</text>\n";
+      << EscapeHtml(table.columns[columns[g]]) << "</text>\n";
   }
   std::vector<std::string> labels;
   for (const Row& r : table.rows) labels.push_back(r.label);

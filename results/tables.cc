@@ -501,20 +501,6 @@ std::string EscapeLatex(const std::string& s) {
   return out;
 }
 
-std::string EscapeHtml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string EscapeCsv(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -659,6 +645,20 @@ std::string RenderTables(const std::vector<EpisodeRecord>& records, const TableO
   if (tables.empty()) {
     out = o.format == Format::kCsv || o.format == Format::kLatex ? "# no records for this layout\n"
                                                                   : "No records for this layout.\n";
+  }
+  return out;
+}
+
+std::string EscapeHtml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
   }
   return out;
 }

@@ -59,6 +59,8 @@ std::string RowLabel(const benchmark::EpisodeRecord& record, bool with_nfe = tru
 
 std::vector<Table> BuildTables(const std::vector<benchmark::EpisodeRecord>& records, const TableOptions& options);
 std::string RenderTable(const Table& table, Format format);
+// Text made safe inside HTML or SVG (XML) markup.
+std::string EscapeHtml(const std::string& text);
 // Every table of the layout, rendered and separated by blank lines.
 std::string RenderTables(const std::vector<benchmark::EpisodeRecord>& records, const TableOptions& options);
 
