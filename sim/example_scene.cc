@@ -29,10 +29,7 @@ void AddExampleBlocks(SceneBuilder& builder, uint64_t seed, int count) {
     b.name = "block" + std::to_string(i);
     b.pos = p;
     b.quat = Quat(Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), Vec3::UnitZ()));
-    Joint free;
-    free.name = b.name + "_free";
-    free.type = JointType::kFree;
-    b.joints.push_back(free);
+    b.joints.push_back(FreeJoint(b.name + "_free"));
     Geom g;
     g.name = b.name + "_geom";
     g.type = GeomType::kBox;

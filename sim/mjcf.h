@@ -67,6 +67,14 @@ struct Joint {
   double springref = 0.0;
 };
 
+// A free joint (6 DoF) for a top-level body.
+inline Joint FreeJoint(const std::string& name) {
+  Joint j;
+  j.name = name;
+  j.type = JointType::kFree;
+  return j;
+}
+
 struct Site {
   std::string name;
   Vec3 pos = Vec3::Zero();

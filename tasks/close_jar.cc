@@ -89,7 +89,7 @@ class CloseJar : public Task {
 
     sim::Body lid;
     lid.name = "lid";
-    lid.joints.push_back(pick::Free("lid_free"));
+    lid.joints.push_back(sim::FreeJoint("lid_free"));
     sim::Geom disc = Visual(Part("lid_disc", sim::GeomType::kCylinder, sim::Vec3(kLidRadius, kLidHalfHeight, 0),
                                  sim::Vec3::Zero(), {0.42, 0.42, 0.45, 1}));
     disc.mass = 0.001;

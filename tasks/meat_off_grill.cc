@@ -47,7 +47,7 @@ sim::Body Chicken() {
   const sim::Rgba bone = {0.93, 0.89, 0.78, 1};
   sim::Body b;
   b.name = "chicken";
-  b.joints.push_back(pick::Free("chicken_free"));
+  b.joints.push_back(sim::FreeJoint("chicken_free"));
   sim::Geom thigh = Part("chicken_meat", sim::GeomType::kCapsule, sim::Vec3(0.02, 0.025, 0), sim::Vec3(0, -0.005, 0.02), meat);
   thigh.quat = kAlongY;
   thigh.mass = 0.7 * kMeatMass;
@@ -66,7 +66,7 @@ sim::Body Steak() {
   // A flat oval steak, long along its x axis, origin under its centre.
   sim::Body b;
   b.name = "steak";
-  b.joints.push_back(pick::Free("steak_free"));
+  b.joints.push_back(sim::FreeJoint("steak_free"));
   // MuJoCo 2.2 finds one contact point between an ellipsoid and a box, so a resting ellipsoid
   // rocks: the steak touches things with a hidden box inside the ellipsoid that is seen.
   sim::Geom slab = Visual(Part("steak_meat", sim::GeomType::kEllipsoid, sim::Vec3(0.05, 0.03, 0.014),

@@ -34,13 +34,6 @@ sim::Geom Hidden(sim::Geom geom) {
   return geom;
 }
 
-sim::Joint Free(const std::string& name) {
-  sim::Joint j;
-  j.name = name;
-  j.type = sim::JointType::kFree;
-  return j;
-}
-
 double NearestTurn(double angle, double period, double reference) {
   return reference + std::remainder(angle - reference, period);
 }

@@ -17,8 +17,6 @@ sim::Geom Part(const std::string& name, sim::GeomType type, const sim::Vec3& siz
 sim::Geom Visual(sim::Geom geom);
 // Only touched: hidden from the cameras (group 3).
 sim::Geom Hidden(sim::Geom geom);
-// A free joint for a top-level body.
-sim::Joint Free(const std::string& name);
 
 // The angle in {angle + k period} closest to `reference`.
 double NearestTurn(double angle, double period, double reference);

@@ -35,13 +35,6 @@ sim::Geom Visual(sim::Geom geom) {
   return geom;
 }
 
-sim::Joint Free(const std::string& name) {
-  sim::Joint j;
-  j.name = name;
-  j.type = sim::JointType::kFree;
-  return j;
-}
-
 sim::Quat Yaw(double yaw) { return sim::Quat(Eigen::AngleAxisd(yaw, sim::Vec3::UnitZ())); }
 
 double WrapAngle(double a) {

@@ -22,8 +22,6 @@ sim::Geom Cylinder(const std::string& name, double radius, double half_length, c
                    const sim::Rgba& rgba, const sim::Quat& quat = sim::Quat::Identity());
 // A geom that is only seen: no contact with anything, no mass.
 sim::Geom Visual(sim::Geom geom);
-// A free joint for a top-level body.
-sim::Joint Free(const std::string& name);
 
 // Rotation by `yaw` about the world z axis.
 sim::Quat Yaw(double yaw);

@@ -43,10 +43,7 @@ class PutItemInDrawer : public Task {
     drawer::AddDrawerUnit(builder, base);
     sim::Body item;
     item.name = "item";
-    sim::Joint free;
-    free.name = "item_free";
-    free.type = sim::JointType::kFree;
-    item.joints.push_back(free);
+    item.joints.push_back(sim::FreeJoint("item_free"));
     sim::Geom g;
     g.name = "item_geom";
     g.type = sim::GeomType::kBox;

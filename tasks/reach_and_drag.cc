@@ -59,7 +59,7 @@ class ReachAndDrag : public Task {
     }
     sim::Body stick;
     stick.name = "stick";
-    stick.joints.push_back(parts::Free("stick_joint"));
+    stick.joints.push_back(sim::FreeJoint("stick_joint"));
     sim::Geom g = parts::Box("stick_geom", kStickHalf, sim::Vec3::Zero(), {0.55, 0.35, 0.17, 1});
     g.mass = 0.1;
     stick.geoms.push_back(g);
@@ -68,7 +68,7 @@ class ReachAndDrag : public Task {
 
     sim::Body cube;
     cube.name = "cube";
-    cube.joints.push_back(parts::Free("cube_joint"));
+    cube.joints.push_back(sim::FreeJoint("cube_joint"));
     sim::Geom c = parts::Box("cube_geom", sim::Vec3::Constant(kCubeHalf), sim::Vec3::Zero(), {0.2, 0.25, 0.3, 1});
     c.mass = 0.1;
     cube.geoms.push_back(c);

@@ -70,7 +70,7 @@ class SlideBlockToColorTarget : public Task {
     }
     sim::Body block;
     block.name = "block";
-    block.joints.push_back(parts::Free("block_joint"));
+    block.joints.push_back(sim::FreeJoint("block_joint"));
     sim::Geom g = parts::Box("block_geom", kBlockHalf, sim::Vec3::Zero(), {0.75, 0.12, 0.1, 1});
     g.mass = 0.1;
     block.geoms.push_back(g);

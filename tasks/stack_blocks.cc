@@ -89,7 +89,7 @@ class StackBlocks : public Task {
       for (int k = 0; k < kPerColour; ++k) {
         sim::Body b;
         b.name = Block(target, k);
-        b.joints.push_back(pick::Free(b.name + "_free"));
+        b.joints.push_back(sim::FreeJoint(b.name + "_free"));
         sim::Geom g;
         g.name = b.name + "_geom";
         g.type = sim::GeomType::kBox;

@@ -106,7 +106,7 @@ class SweepToDustpanOfSize : public Task {
 
     sim::Body broom;
     broom.name = "broom";
-    broom.joints.push_back(parts::Free("broom_joint"));
+    broom.joints.push_back(sim::FreeJoint("broom_joint"));
     sim::Geom bristles =
         parts::Box("broom_bristles", kBristlesHalf, sim::Vec3(0, 0, kBristlesHalf.z()), {0.85, 0.7, 0.35, 1});
     bristles.mass = 0.15;
@@ -124,7 +124,7 @@ class SweepToDustpanOfSize : public Task {
     for (int k = 0; k < kDirt; ++k) {
       sim::Body d;
       d.name = Dirt(k);
-      d.joints.push_back(parts::Free(Dirt(k) + "_joint"));
+      d.joints.push_back(sim::FreeJoint(Dirt(k) + "_joint"));
       sim::Geom g = parts::Box(Dirt(k) + "_geom", kDirtHalf, sim::Vec3::Zero(), {0.3, 0.22, 0.15, 1});
       g.mass = 0.05;
       d.geoms.push_back(g);

@@ -5,26 +5,10 @@
 
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
+#include "tests/task_test_util.h"
 
 namespace mjbench::tasks {
 namespace {
-
-// Executes the keyframes, then ticks a little; true if the task counted as solved at any point.
-bool RunKeys(TaskWorld& world, const std::vector<planner::KeyframeAction>& keys) {
-  bool solved = false;
-  for (const planner::KeyframeAction& k : keys) {
-    const StepOutcome s = world.Step(k);
-    EXPECT_TRUE(s.action.ok()) << s.action.message;
-    solved = solved || s.success;
-  }
-  for (int tick = 0; tick < 10; ++tick) {
-    world.sim().Step(world.options().action.tracking.control_interval_steps);
-    solved = solved || world.Success();
-  }
-  return solved;
-}
-
-double Horizontal(const sim::Vec3& a, const sim::Vec3& b) { return std::hypot(a.x() - b.x(), a.y() - b.y()); }
 
 TEST(CloseJarTest, LidOnTheDistractorJarDoesNotSolve) {
   TaskWorld world(MakeTask("close_jar"));

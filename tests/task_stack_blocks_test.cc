@@ -5,23 +5,10 @@
 
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
+#include "tests/task_test_util.h"
 
 namespace mjbench::tasks {
 namespace {
-
-bool RunKeys(TaskWorld& world, const std::vector<planner::KeyframeAction>& keys) {
-  bool solved = false;
-  for (const planner::KeyframeAction& k : keys) {
-    const StepOutcome s = world.Step(k);
-    EXPECT_TRUE(s.action.ok()) << s.action.message;
-    solved = solved || s.success;
-  }
-  for (int tick = 0; tick < 10; ++tick) {
-    world.sim().Step(world.options().action.tracking.control_interval_steps);
-    solved = solved || world.Success();
-  }
-  return solved;
-}
 
 // How many of the blocks stand in a column over the platform's centre.
 int OnThePlatform(const Episode& e, const std::string& prefix) {
