@@ -7,6 +7,7 @@
 #include "benchmark/protocol.h"
 #include "benchmark/sweep.h"
 #include "cli/commands.h"
+#include "cli/policy_run_args.h"
 #include "policy/registry.h"
 #include "sim/scene.h"
 #include "tasks/registry.h"
@@ -18,18 +19,12 @@ struct EvalArgs {
   std::string task;
   std::string variation = "all";
   std::vector<std::string> perturb;
-  std::string policy;
-  std::vector<std::string> policy_opts;
-  std::string method;
-  std::string checkpoint;
+  PolicyRunArgs run;
   int episodes = 25;
   uint64_t seed = 0;
   int episode_length = 25;
   std::vector<std::string> cameras = sim::DefaultCameraNames();
   int size = 128;
-  double act_timeout = 60;
-  bool video = false;
-  std::string out;
 };
 
 void RunEval(const EvalArgs& args) {
@@ -62,15 +57,9 @@ void RunEval(const EvalArgs& args) {
   o.seeds = 1;
   o.episodes = args.episodes;
   o.base_seed = args.seed;
-  o.runner.method = args.method;
-  o.runner.policy = args.policy;
-  o.runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
-  o.runner.checkpoint = args.checkpoint;
-  o.runner.act_timeout_s = args.act_timeout;
-  o.runner.video = args.video;
-  o.runner.out_dir = args.out;
+  FillRunnerOptions(args.run, o.runner);
   const benchmark::SweepSummary s = benchmark::RunSweep(o);
-  std::printf("eval %s with %s: %d episodes run, %d successes", args.task.c_str(), args.policy.c_str(), s.run,
+  std::printf("eval %s with %s: %d episodes run, %d successes", args.task.c_str(), args.run.policy.c_str(), s.run,
               s.successes);
   if (s.already_done > 0) std::printf(" (%d already recorded, skipped)", s.already_done);
   std::printf("\n");
@@ -79,7 +68,7 @@ void RunEval(const EvalArgs& args) {
     std::printf("perturbations %s recorded but not applied to the scene (not implemented yet)\n",
                 Join(setting.perturbations).c_str());
   }
-  std::printf("records in %s/%s\n", args.out.c_str(), benchmark::RecordsFileName(0, 1).c_str());
+  std::printf("records in %s/%s\n", args.run.out.c_str(), benchmark::RecordsFileName(0, 1).c_str());
 }
 
 }  // namespace
@@ -93,10 +82,8 @@ void AddEvalCommand(CLI::App& app) {
                   "COLOSSEUM factors, comma-separated: " + Join(benchmark::PerturbationNames()) +
                       ". Validated and recorded, NOT applied to the scene yet")
       ->delimiter(',');
-  cmd->add_option("--policy", args->policy, "Policy: " + Join(policy::PolicyNames()))->required();
-  cmd->add_option("--policy-opt", args->policy_opts, "Policy option KEY=VALUE (repeatable)");
-  cmd->add_option("--method", args->method, "Row label in tables (default: the policy name)");
-  cmd->add_option("--checkpoint", args->checkpoint, "Policy checkpoint file (its hash goes into the records)");
+  AddPolicyRunOptions(cmd, args->run, "Policy checkpoint file (its hash goes into the records)",
+                      "Output directory (records-0of1.jsonl; re-running resumes)");
   cmd->add_option("--episodes", args->episodes, "Test episodes")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", args->seed, "Base seed of the test episode seeds");
   cmd->add_option("--episode-length", args->episode_length, "Keyframe actions per episode")->check(CLI::PositiveNumber);
@@ -104,9 +91,6 @@ void AddEvalCommand(CLI::App& app) {
       ->check(CLI::IsMember(sim::AllCameraNames()))
       ->delimiter(',');
   cmd->add_option("--size", args->size, "Image width and height")->check(CLI::Range(16, 1024));
-  cmd->add_option("--act-timeout", args->act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
-  cmd->add_flag("--video", args->video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
-  cmd->add_option("--out", args->out, "Output directory (records-0of1.jsonl; re-running resumes)")->required();
   cmd->callback([args] { RunEval(*args); });
 }
 

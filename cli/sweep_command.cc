@@ -8,6 +8,7 @@
 #include "benchmark/protocol.h"
 #include "benchmark/sweep.h"
 #include "cli/commands.h"
+#include "cli/policy_run_args.h"
 #include "policy/registry.h"
 
 namespace mjbench::cli {
@@ -15,17 +16,11 @@ namespace {
 
 struct SweepArgs {
   std::string protocol;
-  std::string policy;
-  std::vector<std::string> policy_opts;
-  std::string method;
-  std::string checkpoint;
+  PolicyRunArgs run;
   int seeds = 0;
   int episodes = 0;
   int workers = 1;
   std::string shard = "0/1";
-  double act_timeout = 60;
-  bool video = false;
-  std::string out;
 };
 
 void RunSweepCommand(const SweepArgs& args) {
@@ -35,22 +30,16 @@ void RunSweepCommand(const SweepArgs& args) {
   o.seeds = args.seeds;
   o.episodes = args.episodes;
   o.workers = args.workers;
-  o.runner.method = args.method;
-  o.runner.policy = args.policy;
-  o.runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
-  o.runner.checkpoint = args.checkpoint;
-  o.runner.act_timeout_s = args.act_timeout;
-  o.runner.video = args.video;
-  o.runner.out_dir = args.out;
+  FillRunnerOptions(args.run, o.runner);
   const benchmark::SweepSummary s = benchmark::RunSweep(o);
   std::printf("%s with %s (shard %s): %d episodes planned, %d already recorded, %d run, %d successes, %.1f s\n",
-              o.protocol.name.c_str(), args.policy.c_str(), args.shard.c_str(), s.planned, s.already_done, s.run,
+              o.protocol.name.c_str(), args.run.policy.c_str(), args.shard.c_str(), s.planned, s.already_done, s.run,
               s.successes, s.wall_s);
   for (const auto& [reason, count] : s.failures) std::printf("  %-18s %d\n", reason.c_str(), count);
   bool perturbed = false;
   for (const auto& setting : o.protocol.settings) perturbed |= !setting.perturbations.empty();
   if (perturbed) std::printf("perturbation settings are recorded but not applied to the scene (not implemented yet)\n");
-  std::printf("records in %s/ (tables: mjbench tables %s)\n", args.out.c_str(), args.out.c_str());
+  std::printf("records in %s/ (tables: mjbench tables %s)\n", args.run.out.c_str(), args.run.out.c_str());
 }
 
 }  // namespace
@@ -61,20 +50,14 @@ void AddSweepCommand(CLI::App& app) {
   cmd->add_option("--protocol", args->protocol,
                   "Protocol name (" + Join(benchmark::BuiltinProtocolNames()) + ") or a JSON file")
       ->required();
-  cmd->add_option("--policy", args->policy, "Policy: " + Join(policy::PolicyNames()))->required();
-  cmd->add_option("--policy-opt", args->policy_opts, "Policy option KEY=VALUE (repeatable)");
-  cmd->add_option("--method", args->method, "Row label in tables (default: the policy name)");
-  cmd->add_option("--checkpoint", args->checkpoint,
-                  "Policy checkpoint; '{seed}' in it is replaced by the seed index (training seed)");
+  AddPolicyRunOptions(cmd, args->run, "Policy checkpoint; '{seed}' in it is replaced by the seed index (training seed)",
+                      "Output directory (records-<I>of<N>.jsonl; re-running resumes)");
   cmd->add_option("--seeds", args->seeds, "Seed indices (training seeds; default: the protocol's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--episodes", args->episodes, "Test episodes per task and setting (default: the protocol's)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--workers", args->workers, "Worker processes")->check(CLI::Range(1, 256));
   cmd->add_option("--shard", args->shard, "Run shard I of N (I/N); shards write separate files that merge");
-  cmd->add_option("--act-timeout", args->act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
-  cmd->add_flag("--video", args->video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
-  cmd->add_option("--out", args->out, "Output directory (records-<I>of<N>.jsonl; re-running resumes)")->required();
   cmd->footer(
       "Test episodes are the same scenes for every method and seed index: seed = EpisodeSeed(task, test, k). "
       "COLOSSEUM perturbation settings are recorded in the records but not applied to the scene yet.");

@@ -1,0 +1,29 @@
+#include "cli/policy_run_args.h"
+
+#include "cli/commands.h"
+#include "policy/registry.h"
+
+namespace mjbench::cli {
+
+void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& checkpoint_help,
+                         const std::string& out_help) {
+  cmd->add_option("--policy", args.policy, "Policy: " + Join(policy::PolicyNames()))->required();
+  cmd->add_option("--policy-opt", args.policy_opts, "Policy option KEY=VALUE (repeatable)");
+  cmd->add_option("--method", args.method, "Row label in tables (default: the policy name)");
+  cmd->add_option("--checkpoint", args.checkpoint, checkpoint_help);
+  cmd->add_option("--act-timeout", args.act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
+  cmd->add_flag("--video", args.video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
+  cmd->add_option("--out", args.out, out_help)->required();
+}
+
+void FillRunnerOptions(const PolicyRunArgs& args, benchmark::RunnerOptions& runner) {
+  runner.method = args.method;
+  runner.policy = args.policy;
+  runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
+  runner.checkpoint = args.checkpoint;
+  runner.act_timeout_s = args.act_timeout;
+  runner.video = args.video;
+  runner.out_dir = args.out;
+}
+
+}  // namespace mjbench::cli
