@@ -232,6 +232,7 @@ EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
 
   // Runs a policy call under the time limit; the call owns the policy it uses.
   std::shared_ptr<policy::Policy> policy = policy_;
+  r.policy_settings = policy->settings();
   auto call = [&](const std::function<void(policy::Policy&)>& body) {
     if (!calls_) {
       body(*policy);

@@ -48,6 +48,7 @@ json ToJson(const EpisodeRecord& r) {
   return json{{"method", r.method},
               {"policy", r.policy},
               {"policy_options", r.policy_options},
+              {"policy_settings", r.policy_settings},
               {"checkpoint", r.checkpoint},
               {"checkpoint_hash", r.checkpoint_hash},
               {"protocol", r.protocol},
@@ -79,6 +80,7 @@ EpisodeRecord RecordFromJson(const json& j) {
   r.method = Get<std::string>(j, "method");
   r.policy = Get<std::string>(j, "policy");
   r.policy_options = GetOr<std::map<std::string, std::string>>(j, "policy_options", {});
+  r.policy_settings = GetOr<std::map<std::string, std::string>>(j, "policy_settings", {});
   r.checkpoint = GetOr<std::string>(j, "checkpoint", "");
   r.checkpoint_hash = GetOr<std::string>(j, "checkpoint_hash", "");
   r.protocol = Get<std::string>(j, "protocol");

@@ -36,6 +36,7 @@ struct EpisodeRecord {
   std::string method;          // row label of the tables (the policy name unless --method)
   std::string policy;
   std::map<std::string, std::string> policy_options;
+  std::map<std::string, std::string> policy_settings;  // Policy::settings() (not part of the key)
   std::string checkpoint;      // path as given ("" if none)
   std::string checkpoint_hash; // FNV-1a 64 of the file bytes, hex ("" if none)
   std::string protocol;        // protocol name ("eval" for `mjbench eval`)

@@ -74,6 +74,9 @@ class Policy {
   // False for a policy that never looks at camera images: the runner then skips rendering and
   // passes observations with the low-dimensional state only.
   virtual bool uses_images() const { return true; }
+  // What the policy is beyond its options (a learned one: its checkpoint's switches, nfe), copied
+  // into every record's policy_settings; not part of the record key.
+  virtual std::map<std::string, std::string> settings() const { return {}; }
 
   virtual void Reset(const TaskDescription& task) = 0;
   virtual planner::KeyframeAction Act(const sim::Observation& observation) = 0;

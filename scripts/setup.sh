@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev liburdfdom-dev libassimp-dev libpng-dev
   libompl-dev libfcl-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
+  libhdf5-dev libtorch-dev libopenblas0-pthread
 )
 missing=()
 for p in "${packages[@]}"; do
