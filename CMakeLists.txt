@@ -37,6 +37,8 @@ find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
+# Debian's libtorch 1.13 (CPU). Only policy/flow2act includes it (compile time: platform.md).
+find_package(Torch REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 if(MJBENCH_GL STREQUAL "egl")

@@ -21,5 +21,6 @@ void AddDemosCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddSweepCommand(CLI::App& app);
 void AddTablesCommand(CLI::App& app);
+void AddTrainCommand(CLI::App& app);
 
 }  // namespace mjbench::cli

@@ -5,16 +5,19 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "policy/flow2act/register.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"mjbench: RLBench-style keyframe manipulation benchmarks on MuJoCo, headless"};
   app.require_subcommand(1);
+  mjbench::flow2act::RegisterFlow2ActPolicies();  // before the commands list the policy names
   mjbench::cli::AddRenderCommand(app);
   mjbench::cli::AddTasksCommand(app);
   mjbench::cli::AddDemosCommand(app);
   mjbench::cli::AddEvalCommand(app);
   mjbench::cli::AddSweepCommand(app);
   mjbench::cli::AddTablesCommand(app);
+  mjbench::cli::AddTrainCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,7 @@
 #include "cli/policy_run_args.h"
 
+#include <stdexcept>
+
 #include "cli/commands.h"
 #include "policy/registry.h"
 
@@ -9,6 +11,8 @@ void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& 
                          const std::string& out_help) {
   cmd->add_option("--policy", args.policy, "Policy: " + Join(policy::PolicyNames()))->required();
   cmd->add_option("--policy-opt", args.policy_opts, "Policy option KEY=VALUE (repeatable)");
+  cmd->add_option("--nfe", args.nfe, "Network evaluations per action (flow2act, flowmatch; same as --policy-opt nfe=K)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--method", args.method, "Row label in tables (default: the policy name)");
   cmd->add_option("--checkpoint", args.checkpoint, checkpoint_help);
   cmd->add_option("--act-timeout", args.act_timeout, "Seconds a policy call may take before the episode fails (0: none)");
@@ -20,6 +24,10 @@ void FillRunnerOptions(const PolicyRunArgs& args, benchmark::RunnerOptions& runn
   runner.method = args.method;
   runner.policy = args.policy;
   runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();
+  if (args.nfe > 0) {
+    if (runner.policy_options.count("nfe")) throw std::invalid_argument("--nfe and --policy-opt nfe=... both given");
+    runner.policy_options["nfe"] = std::to_string(args.nfe);
+  }
   runner.checkpoint = args.checkpoint;
   runner.act_timeout_s = args.act_timeout;
   runner.video = args.video;

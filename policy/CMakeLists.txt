@@ -6,3 +6,5 @@ add_library(mjbench_policy
   registry.cc)
 target_include_directories(mjbench_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mjbench_policy PUBLIC mjbench_planner mjbench_sim)
+
+add_subdirectory(flow2act)

@@ -31,3 +31,10 @@ mjbench_test(task_put_item_in_drawer_test task_put_item_in_drawer_test.cc mjbenc
 mjbench_test(task_turn_tap_test task_turn_tap_test.cc mjbench_tasks)
 mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
 mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)
+
+# Flow2Act (policy/flow2act): one binary per piece, and the model as a whole.
+mjbench_test(flow2act_ssd_test flow2act_ssd_test.cc flow2act_ssd)
+mjbench_test(flow2act_meanflow_test flow2act_meanflow_test.cc flow2act_meanflow)
+mjbench_test(flow2act_radio_test flow2act_radio_test.cc flow2act_radio)
+mjbench_test(flow2act_model_test flow2act_model_test.cc mjbench_flow2act)
+target_compile_definitions(flow2act_model_test PRIVATE MJBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,23 @@
+# Flow2Act (policy.md, the paper's Sections III-C..F) in libtorch. Every source here includes torch;
+# nothing outside this folder does (register.h and the CLI see plain C++ only).
+#
+# flow2act_torch_library(NAME SOURCES...): a static library on libtorch with torch's headers as
+# system headers (they are not -Wextra clean) and one shared precompiled torch header.
+function(flow2act_torch_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(${name} PUBLIC ${TORCH_LIBRARIES})
+  target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+endfunction()
+
+# Pieces that depend on nothing else of the project (each testable alone).
+flow2act_torch_library(flow2act_ssd ssd.cc)
+flow2act_torch_library(flow2act_meanflow meanflow.cc)
+flow2act_torch_library(flow2act_radio radio.cc safetensors.cc)
+
+# The policy: model, inputs, backbone, training, checkpoints and the registered flow2act/flowmatch policies.
+flow2act_torch_library(mjbench_flow2act
+  backbone.cc checkpoint.cc config.cc flow2act_policy.cc geometry.cc inputs.cc model.cc points.cc trainer.cc)
+target_link_libraries(mjbench_flow2act PUBLIC flow2act_ssd flow2act_meanflow flow2act_radio
+  mjbench_policy mjbench_tasks nlohmann_json::nlohmann_json)

@@ -1,0 +1,115 @@
+// Flow2Act's configuration: the model, the objective and the training schedule, read from JSON
+// (policy/configs/*.json) and stored whole in every checkpoint. Plain C++: the CLI and the sweep
+// read configs without including libtorch.
+//
+// Defaults are the CPU scale (flow2act_cpu.json); policy.md lists where each paper-scale value
+// comes from. Every Table V ablation is one switch:
+//   w/o vision foundation model  model.backbone = "scratch"
+//   w/o SSD                      model.fusion.kind = "attention"
+//   w/o MeanFlow                 model.head = "flowmatch"
+//   w/o curriculum               model.curriculum_fraction = 0   (DRS from step 0)
+//   w/o DRS                      model.drs = false                (global points only)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace mjbench::flow2act {
+
+struct FusionConfig {
+  std::string kind = "ssd";  // "ssd" (SG-SSD) or "attention"
+  int64_t layers = 2;
+  int64_t d_state = 32;
+  int64_t headdim = 32;
+  int64_t expand = 2;
+  int64_t d_conv = 4;
+  int64_t chunk = 64;
+  bool spatial_injection = true;
+  int64_t heads = 4;      // attention only
+  int64_t mlp_ratio = 4;  // attention only
+};
+
+struct ModelConfig {
+  std::vector<std::string> cameras = {"front"};
+  int image_size = 128;
+  std::string backbone = "scratch";  // "scratch" (trained end to end) or "radio" (frozen, cached)
+  std::string radio_weights;         // safetensors file (docs/radio.md); required for "radio"
+  std::vector<int64_t> scratch_channels = {16, 32, 64, 128};  // one stride-2 conv each: 128 px -> 8x8
+  int64_t d_model = 128;
+  FusionConfig fusion;
+  // Point encoder (PointNet++ set abstraction).
+  int64_t points = 2048;       // points kept from the cameras' clouds (inside the workspace)
+  int64_t geo_tokens = 64;     // farthest-point-sampled centres
+  int64_t group_size = 16;     // neighbours per centre
+  // Dynamic Radius Schedule, in normalised workspace units ([-1, 1]).
+  bool drs = true;
+  double drs_r0 = 1.2;         // FlowRAM's effective radius
+  double drs_r_min = 0.3;
+  double drs_global_above = 0.9;  // noise level t above which the view stays global (FlowRAM)
+  double curriculum_fraction = 2.0 / 3.0;  // phase I (global points) for this fraction of steps
+  // Language and proprioception.
+  int64_t text_max_tokens = 24;
+  int64_t text_layers = 1;
+  std::string text_embeddings;  // optional safetensors: instruction -> [T, E] precomputed embeddings
+  int64_t history = 3;          // gripper poses (current one included)
+  // Action head.
+  std::string head = "meanflow";  // "meanflow" or "flowmatch" (Table V "w/o MeanFlow")
+  int64_t head_hidden = 256;
+  double workspace_margin = 0.04;  // metres added around the action bounds for normalisation
+};
+
+struct ObjectiveConfig {
+  double time_mean = -0.4;
+  double time_std = 1.0;
+  double fraction_r_equals_t = 0.5;
+  double adaptive_p = 1.0;
+  double adaptive_c = 1e-3;
+  double flow_matching_time_mean = 0.0;  // flow matching's logit-normal t (FlowRAM: (0, 1))
+  double flow_matching_time_std = 1.0;
+  double open_weight = 1.0;
+  double ignore_collisions_weight = 0.5;
+};
+
+struct AugmentConfig {
+  double translate = 0.03;     // metres, uniform per axis, applied to the whole scene and the action
+  double yaw_deg = 5.0;        // rotation about the vertical axis through the workspace centre
+  double point_jitter = 0.002; // metres, per point
+  bool random_instruction = true;  // pick one of the variation's templates per sample
+};
+
+struct TrainConfig {
+  int64_t steps = 4000;
+  int64_t batch = 16;
+  double lr = 3e-4;
+  int64_t warmup = 200;
+  double weight_decay = 1e-4;
+  double ema_decay = 0.995;
+  double grad_clip = 1.0;
+  uint64_t seed = 0;
+  int loader_threads = 1;
+  int64_t log_every = 50;
+  int64_t checkpoint_every = 1000;
+  AugmentConfig augment;
+};
+
+struct Flow2ActConfig {
+  std::string name = "flow2act_cpu";
+  ModelConfig model;
+  ObjectiveConfig objective;
+  TrainConfig train;
+};
+
+// Throws std::invalid_argument naming the key path and the bad value (unknown keys included, so a
+// typo in a config is an error rather than a silently ignored setting).
+Flow2ActConfig ConfigFromJson(const nlohmann::json& j);
+nlohmann::json ToJson(const Flow2ActConfig& config);
+// Reads a config file; errors name the file.
+Flow2ActConfig LoadConfig(const std::string& path);
+// Checks cross-field constraints (known backbone/head/fusion, positive sizes, radii ordered).
+void Validate(const Flow2ActConfig& config);
+
+}  // namespace mjbench::flow2act

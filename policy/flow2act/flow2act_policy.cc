@@ -1,0 +1,113 @@
+// The flow2act and flowmatch policies: a checkpoint's network behind the harness's Policy
+// interface. Each Act builds the same features as training (no augmentation), draws the initial
+// noise from a generator seeded by (episode seed, step, seed option) and maps the sample back to
+// a keyframe action (denormalised, Gram-Schmidt rotation, position clamped to the action bounds).
+#include <algorithm>
+#include <stdexcept>
+
+#include "policy/flow2act/backbone.h"
+#include "policy/flow2act/checkpoint.h"
+#include "policy/flow2act/register.h"
+#include "policy/flow2act/trainer.h"
+#include "policy/registry.h"
+#include "sim/random.h"
+
+namespace mjbench::flow2act {
+namespace {
+
+class Flow2ActPolicy : public policy::Policy {
+ public:
+  Flow2ActPolicy(std::string name, const policy::PolicyConfig& config, const std::string& expected_head,
+                 int default_nfe)
+      : name_(std::move(name)) {
+    if (config.checkpoint.empty()) {
+      throw std::invalid_argument(name_ + ": needs --checkpoint RUN_DIR/checkpoint.pt (from mjbench train)");
+    }
+    torch::set_num_threads(1);  // platform.md: more threads than cores only slows OpenBLAS down
+    LoadedCheckpoint loaded = LoadCheckpoint(config.checkpoint);
+    meta_ = loaded.meta;
+    if (meta_.config.model.head != expected_head) {
+      throw std::invalid_argument(name_ + ": checkpoint '" + config.checkpoint + "' has head '" +
+                                  meta_.config.model.head + "'; this policy needs a '" + expected_head +
+                                  "' checkpoint (use --policy " + (expected_head == "meanflow" ? "flowmatch" : "flow2act") +
+                                  ")");
+    }
+    backbone_ = MakeFrozenBackbone(meta_.config.model);
+    nfe_ = static_cast<int>(config.options.GetInt("nfe", default_nfe));
+    if (nfe_ < 1) throw std::invalid_argument(name_ + ": nfe=" + std::to_string(nfe_) + "; expected >= 1");
+    net_ = config.options.GetBool("ema", true) ? loaded.ema : loaded.model;
+    net_->eval();
+    seed_ = static_cast<uint64_t>(config.options.GetInt("seed", 0));
+  }
+
+  std::string name() const override { return name_; }
+
+  std::map<std::string, std::string> settings() const override {
+    const ModelConfig& m = meta_.config.model;
+    return {{"nfe", std::to_string(nfe_)},
+            {"head", m.head},
+            {"backbone", m.backbone},
+            {"fusion", m.fusion.kind},
+            {"drs", m.drs ? "1" : "0"},
+            {"curriculum_fraction", std::to_string(m.curriculum_fraction)},
+            {"config", meta_.config.name},
+            {"trained_steps", std::to_string(meta_.step)},
+            {"trained_tasks", meta_.tasks}};
+  }
+
+  void Reset(const policy::TaskDescription& task) override {
+    for (const std::string& cam : meta_.config.model.cameras) {
+      if (std::find(task.cameras.begin(), task.cameras.end(), cam) == task.cameras.end()) {
+        throw std::invalid_argument(name_ + ": the model reads camera '" + cam + "', which the protocol does not render");
+      }
+    }
+    instructions_ = task.instructions.empty() ? std::vector<std::string>{task.instruction} : task.instructions;
+    poses_.clear();
+    episode_seed_ = sim::SplitMix64(task.episode_seed ^ sim::SplitMix64(seed_ + 1000003ULL * task.seed_index));
+    step_ = 0;
+  }
+
+  planner::KeyframeAction Act(const sim::Observation& observation) override {
+    poses_.push_back(PoseOf(observation.low_dim));
+    const RawSample raw = SampleFromObservation(observation, meta_.config.model, poses_, instructions_);
+    const uint64_t seed = sim::SplitMix64(episode_seed_ + static_cast<uint64_t>(step_++));
+    sim::Rng rng(seed);
+    Batch batch = Collate({Featurize(raw, meta_.config.model, meta_.workspace, meta_.vocab, {}, rng)});
+    AttachBackboneFeatures(batch, backbone_.get());
+    auto generator = at::detail::createCPUGenerator(seed);
+    const auto [actions, logits] = SampleActions(net_, batch, nfe_, generator);
+    const auto p = torch::sigmoid(logits[0]);
+    return ActionFromPrediction(actions[0], p[0].item<double>() > 0.5, p[1].item<double>() > 0.5, meta_.workspace);
+  }
+
+ private:
+  std::string name_;
+  Checkpoint meta_;
+  Flow2ActNet net_{nullptr};
+  std::unique_ptr<FrozenBackbone> backbone_;  // null for the scratch encoder
+  int nfe_ = 1;
+  uint64_t seed_ = 0;
+  std::vector<std::string> instructions_;
+  std::vector<GripperPose> poses_;
+  uint64_t episode_seed_ = 0;
+  int64_t step_ = 0;
+};
+
+}  // namespace
+
+void RegisterFlow2ActPolicies() {
+  policy::RegisterPolicy({"flow2act",
+                          "Flow2Act (MeanFlow head) from a checkpoint of mjbench train; nfe evaluations (default 1)",
+                          {"nfe", "ema", "seed"},
+                          [](const policy::PolicyConfig& c) {
+                            return std::make_unique<Flow2ActPolicy>("flow2act", c, "meanflow", 1);
+                          }});
+  policy::RegisterPolicy({"flowmatch",
+                          "the same network trained with flow matching (Table V w/o MeanFlow); nfe Euler steps (default 16)",
+                          {"nfe", "ema", "seed"},
+                          [](const policy::PolicyConfig& c) {
+                            return std::make_unique<Flow2ActPolicy>("flowmatch", c, "flowmatch", 16);
+                          }});
+}
+
+}  // namespace mjbench::flow2act

@@ -1,0 +1,184 @@
+#include "policy/flow2act/model.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "policy/flow2act/points.h"
+
+namespace mjbench::flow2act {
+namespace {
+
+namespace nn = torch::nn;
+using torch::indexing::Slice;
+
+constexpr int64_t kTimeFrequencies = 32;
+
+nn::Sequential Mlp(int64_t in, int64_t hidden, int64_t out) {
+  return nn::Sequential(nn::Linear(in, hidden), nn::SiLU(), nn::Linear(hidden, hidden), nn::SiLU(),
+                        nn::Linear(hidden, out));
+}
+
+}  // namespace
+
+FusionOptions FusionOptionsFrom(const FusionConfig& f, int64_t d_model) {
+  FusionOptions o;
+  o.kind = f.kind;
+  o.d_model = d_model;
+  o.layers = f.layers;
+  o.d_state = f.d_state;
+  o.headdim = f.headdim;
+  o.expand = f.expand;
+  o.d_conv = f.d_conv;
+  o.chunk = f.chunk;
+  o.spatial_injection = f.spatial_injection;
+  o.heads = f.heads;
+  o.mlp_ratio = f.mlp_ratio;
+  return o;
+}
+
+ScratchEncoderImpl::ScratchEncoderImpl(const std::vector<int64_t>& channels, int64_t out_dim) {
+  // Four stride-2 convolutions take S pixels to S/16 cells: one token per 16x16 patch, as RADIO's.
+  if (channels.size() != 4) {
+    throw std::invalid_argument("model.scratch_channels has " + std::to_string(channels.size()) +
+                                " entries; expected 4 (one per stride-2 stage, 16x down-sampling)");
+  }
+  int64_t in = 3;
+  for (int64_t c : channels) {
+    layers_->push_back(nn::Conv2d(nn::Conv2dOptions(in, c, 3).stride(2).padding(1)));
+    layers_->push_back(nn::GroupNorm(nn::GroupNormOptions(std::min<int64_t>(8, c), c)));
+    layers_->push_back(nn::SiLU());
+    in = c;
+  }
+  register_module("layers", layers_);
+  proj_ = register_module("proj", nn::Linear(in, out_dim));
+}
+
+torch::Tensor ScratchEncoderImpl::forward(const torch::Tensor& images) {
+  // ImageNet-style centring keeps the first layer's inputs near zero mean.
+  const auto x = layers_->forward((images - 0.45) / 0.25);  // [N, c, g, g]
+  return proj_(x.flatten(2).transpose(1, 2));
+}
+
+PointEncoderImpl::PointEncoderImpl(int64_t out_dim) {
+  mlp_ = register_module("mlp", nn::Sequential(nn::Linear(9, 64), nn::LayerNorm(nn::LayerNormOptions({64})), nn::SiLU(),
+                                               nn::Linear(64, 128), nn::LayerNorm(nn::LayerNormOptions({128})),
+                                               nn::SiLU()));
+  proj_ = register_module("proj", nn::Linear(128, out_dim));
+}
+
+std::pair<torch::Tensor, torch::Tensor> PointEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& centres,
+                                                                  const torch::Tensor& groups) {
+  const int64_t B = points.size(0), M = groups.size(1), K = groups.size(2), Fdim = points.size(2);
+  const auto batch_index = torch::arange(B, torch::kInt64).view({B, 1, 1});
+  const auto grouped = points.index({batch_index.expand({B, M, K}), groups});  // [B, M, K, 6]
+  const auto centre = points.index({batch_index.view({B, 1}).expand({B, M}), centres});  // [B, M, 6]
+  const auto centre_xyz = centre.index({Slice(), Slice(), Slice(0, 3)});
+  const auto xyz = grouped.index({Slice(), Slice(), Slice(), Slice(0, 3)});
+  // Local offsets scaled to ~unit size (groups span a few hundredths of the normalised workspace).
+  const auto local = (xyz - centre_xyz.unsqueeze(2)) * 10.0;
+  const auto colour = grouped.index({Slice(), Slice(), Slice(), Slice(3, Fdim)});
+  const auto f = mlp_->forward(torch::cat({local, xyz, colour}, -1));  // [B, M, K, 128]
+  const auto pooled = std::get<0>(f.max(2));
+  return {proj_(pooled), centre_xyz};
+}
+
+Flow2ActNetImpl::Flow2ActNetImpl(const ModelConfig& config, int64_t vocab_size, int64_t backbone_dim)
+    : config_(config) {
+  const int64_t D = config.d_model;
+  const int64_t C = static_cast<int64_t>(config.cameras.size());
+  if (config.backbone == "scratch") {
+    scratch_ = register_module("scratch", ScratchEncoder(config.scratch_channels, D));
+  } else {
+    feature_proj_ = register_module("feature_proj", nn::Linear(backbone_dim, D));
+  }
+  camera_embedding_ = register_parameter("camera_embedding", torch::randn({C, D}) * 0.02);
+  point_encoder_ = register_module("point_encoder", PointEncoder(D));
+  word_embedding_ = register_module("word_embedding", nn::Embedding(vocab_size, D));
+  text_position_ = register_parameter("text_position", torch::randn({config.text_max_tokens, D}) * 0.02);
+  FusionOptions text_options;
+  text_options.kind = "attention";
+  text_options.d_model = D;
+  text_options.layers = config.text_layers;
+  text_options.heads = config.fusion.heads;
+  text_encoder_ = register_module("text_encoder", MakeFusion(text_options));
+  history_proj_ = register_module("history_proj", nn::Linear(kPoseDim, D));
+  history_index_ = register_parameter("history_index", torch::randn({config.history, D}) * 0.02);
+  readout_ = register_parameter("readout", torch::randn({D}) * 0.02);
+  time_mlp_ = register_module("time_mlp", nn::Sequential(nn::Linear(4 * kTimeFrequencies, D), nn::SiLU(), nn::Linear(D, D)));
+  action_proj_ = register_module("action_proj", nn::Linear(kActionDim, D));
+  fusion_ = register_module("fusion", MakeFusion(FusionOptionsFrom(config.fusion, D)));
+  // The head also sees the noisy action itself: at t = 1 the target e - a is linear in z, which the head can then
+  // pass through directly instead of carrying every noise coordinate through the fusion.
+  velocity_head_ = register_module("velocity_head", Mlp(2 * D + kActionDim, config.head_hidden, kActionDim));
+  binary_head_ = register_module("binary_head", Mlp(D, config.head_hidden, 2));
+}
+
+torch::Tensor Flow2ActNetImpl::TimeEmbedding(const torch::Tensor& r, const torch::Tensor& t) {
+  // MeanFlow's official networks see (t, t - r); sinusoids of both. The frequencies stop at 30 (not the
+  // diffusion-style 1000): the MeanFlow target contains du/dt, and a sin(1000 t) feature makes that derivative
+  // O(1000) at initialisation, so the regression target is noise for most of training.
+  const auto freqs = torch::exp(torch::linspace(0, std::log(30.0), kTimeFrequencies, t.options()));
+  auto features = [&](const torch::Tensor& s) {
+    const auto arg = s.unsqueeze(-1) * freqs;
+    return torch::cat({torch::sin(arg), torch::cos(arg)}, -1);
+  };
+  return time_mlp_->forward(torch::cat({features(t), features(t - r)}, -1));
+}
+
+Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& features) {
+  const int64_t B = batch.history.size(0);
+  const int64_t C = static_cast<int64_t>(config_.cameras.size());
+  torch::Tensor semantic;  // [B, C * P, D]
+  if (scratch_) {
+    const auto images = batch.rgb.flatten(0, 1);  // [B*C, 3, S, S]
+    semantic = scratch_->forward(images).view({B, C, -1, config_.d_model});
+  } else {
+    if (!features.defined()) throw std::invalid_argument("Flow2ActNet: backbone '" + config_.backbone + "' needs features");
+    semantic = feature_proj_(features.flatten(3).transpose(2, 3));  // [B, C, P, D]
+  }
+  semantic = (semantic + camera_embedding_.view({1, C, 1, -1})).flatten(1, 2);
+
+  const auto zeros3 = [&](int64_t n) { return torch::zeros({B, n, 3}, semantic.options()); };
+  const auto none = [&](int64_t n) { return torch::zeros({B, n}, semantic.options()); };
+  const int64_t T = batch.text.size(1);
+  auto text = word_embedding_(batch.text) + text_position_.index({Slice(0, T)});
+  text = text_encoder_->forward(text, zeros3(T), none(T));
+  const int64_t H = batch.history.size(1);
+  const auto history = history_proj_(batch.history) + history_index_.index({Slice(0, H)});
+  const auto readout = readout_.view({1, 1, -1}).expand({B, 1, config_.d_model});
+
+  Context c;
+  c.semantic = semantic.size(1);
+  c.tokens = torch::cat({semantic, text, history, readout}, 1);
+  c.positions = torch::cat({batch.patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
+  c.has = torch::cat({batch.patch_has, none(T), torch::ones({B, H}, semantic.options()), none(1)}, 1);
+  c.points = batch.points;
+  return c;
+}
+
+VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Tensor& z, const torch::Tensor& r,
+                                         const torch::Tensor& t, const std::vector<double>& radii) {
+  const int64_t B = z.size(0);
+  const auto position = z.index({Slice(), Slice(0, 3)});
+  const PointGroups groups = GroupPoints(context.points, position, radii, config_.geo_tokens, config_.group_size);
+  auto [geo, geo_pos] = point_encoder_->forward(context.points, groups.centres, groups.groups);
+
+  const auto time = TimeEmbedding(r, t);                    // [B, D]
+  const auto action = (action_proj_(z) + time).unsqueeze(1);  // [B, 1, D]
+  const int64_t S = context.semantic;
+  const auto rest = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(S, torch::indexing::None)}); };
+  const auto head = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(0, S)}); };
+  const auto tokens = torch::cat({head(context.tokens), geo, rest(context.tokens), action}, 1);
+  const auto positions = torch::cat({head(context.positions), geo_pos, rest(context.positions), position.unsqueeze(1)}, 1);
+  const auto ones = torch::ones({B, geo.size(1)}, z.options());
+  const auto has = torch::cat({head(context.has), ones, rest(context.has), torch::ones({B, 1}, z.options())}, 1);
+
+  const auto fused = fusion_->forward(tokens, positions, has);
+  const int64_t L = fused.size(1);
+  VelocityOutput out;
+  out.u = velocity_head_->forward(torch::cat({fused.select(1, L - 1), time, z}, -1));
+  out.logits = binary_head_->forward(fused.select(1, L - 2));
+  return out;
+}
+
+}  // namespace mjbench::flow2act

@@ -1,0 +1,107 @@
+// The Flow2Act network (the paper's Fig. 2): semantic tokens from a vision backbone, geometric
+// tokens from a point encoder cropped by the Dynamic Radius Schedule, language and gripper-history
+// tokens, fused by SG-SSD (or attention), read by the average-velocity head u(z, r, t | c) and two
+// binary heads (gripper open, ignore collisions).
+//
+// Token order: [semantic | geometric | text | history | readout | noisy action]. The SSD scan is
+// causal left to right, so the noisy-action token goes last: it is the only token whose state has
+// read every other one, and its output feeds the velocity head. The readout token just before it
+// has read the whole observation but not the noisy action: the binary heads read it, so open and
+// ignore-collisions do not depend on the noise draw.
+//
+// Split in two calls because only the second depends on (z, r, t): EncodeContext runs once per
+// observation, Velocity once per network evaluation (and inside the MeanFlow JVP). Geometric tokens
+// are in Velocity because DRS crops the cloud around the noisy action's position.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "policy/flow2act/config.h"
+#include "policy/flow2act/inputs.h"
+#include "policy/flow2act/ssd.h"
+
+namespace mjbench::flow2act {
+
+// The "w/o vision foundation model" encoder: stride-2 convolutions from S pixels to S/16 patches.
+class ScratchEncoderImpl : public torch::nn::Module {
+ public:
+  ScratchEncoderImpl(const std::vector<int64_t>& channels, int64_t out_dim);
+  // [N, 3, S, S] in [0, 1] -> [N, (S/16)^2, out_dim]
+  torch::Tensor forward(const torch::Tensor& images);
+
+ private:
+  torch::nn::Sequential layers_;
+  torch::nn::Linear proj_{nullptr};
+};
+TORCH_MODULE(ScratchEncoder);
+
+// PointNet++ set abstraction over DRS-cropped groups: [local offset, absolute position, colour] ->
+// shared MLP -> max over the group -> token.
+class PointEncoderImpl : public torch::nn::Module {
+ public:
+  explicit PointEncoderImpl(int64_t out_dim);
+  // points [Bt, N, 6], groups from GroupPoints -> tokens [Bt, M, D] and their positions [Bt, M, 3].
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& points, const torch::Tensor& centres,
+                                                  const torch::Tensor& groups);
+
+ private:
+  torch::nn::Sequential mlp_;
+  torch::nn::Linear proj_{nullptr};
+};
+TORCH_MODULE(PointEncoder);
+
+struct Context {
+  torch::Tensor tokens;     // [Bt, Lc, D]: semantic, text, history, readout (geometric come later)
+  torch::Tensor positions;  // [Bt, Lc, 3]
+  torch::Tensor has;        // [Bt, Lc]
+  int64_t semantic = 0;     // how many of the tokens are semantic (they lead)
+  torch::Tensor points;     // [Bt, N, 6] for the geometric tokens
+};
+
+struct VelocityOutput {
+  torch::Tensor u;       // [Bt, 9] average (MeanFlow) or instantaneous (flow matching) velocity
+  torch::Tensor logits;  // [Bt, 2]: gripper open, ignore collisions
+};
+
+class Flow2ActNetImpl : public torch::nn::Module {
+ public:
+  Flow2ActNetImpl(const ModelConfig& config, int64_t vocab_size, int64_t backbone_dim);
+
+  // `features` [Bt, C, F, S/16, S/16] from a frozen backbone, or undefined to run the scratch encoder
+  // on batch.rgb.
+  Context EncodeContext(const Batch& batch, const torch::Tensor& features);
+  // z [Bt, 9], r, t [Bt]; radii[b] the DRS crop radius of sample b (kGlobalRadius: all points).
+  VelocityOutput Velocity(const Context& context, const torch::Tensor& z, const torch::Tensor& r,
+                          const torch::Tensor& t, const std::vector<double>& radii);
+
+  const ModelConfig& config() const { return config_; }
+
+ private:
+  torch::Tensor TimeEmbedding(const torch::Tensor& r, const torch::Tensor& t);
+
+  ModelConfig config_;
+  ScratchEncoder scratch_{nullptr};
+  torch::nn::Linear feature_proj_{nullptr};  // frozen backbone features -> d_model
+  torch::Tensor camera_embedding_;           // [C, D]
+  PointEncoder point_encoder_{nullptr};
+  torch::nn::Embedding word_embedding_{nullptr};
+  torch::Tensor text_position_;              // [T, D]
+  std::shared_ptr<TokenFusion> text_encoder_;
+  torch::nn::Linear history_proj_{nullptr};
+  torch::Tensor history_index_;              // [H, D]
+  torch::Tensor readout_;                    // [D]
+  torch::nn::Sequential time_mlp_{nullptr};
+  torch::nn::Linear action_proj_{nullptr};
+  std::shared_ptr<TokenFusion> fusion_;
+  torch::nn::Sequential velocity_head_{nullptr};
+  torch::nn::Sequential binary_head_{nullptr};
+};
+TORCH_MODULE(Flow2ActNet);
+
+FusionOptions FusionOptionsFrom(const FusionConfig& fusion, int64_t d_model);
+
+}  // namespace mjbench::flow2act

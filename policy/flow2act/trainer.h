@@ -1,0 +1,78 @@
+// Training Flow2Act on keyframe demonstrations (issue 6 item 7): keyframe samples (observation ->
+// next keyframe action) from DIR/TASK/train/episode*.h5, multi-task; AdamW with linear warm-up and
+// cosine decay, EMA weights, gradient clipping, the two-phase curriculum (global points, then DRS),
+// geometry-consistent augmentation, background batch loading. Step s draws everything from
+// generators seeded by (train.seed, s), so a resumed run continues bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "policy/flow2act/checkpoint.h"
+#include "policy/flow2act/inputs.h"
+#include "policy/flow2act/meanflow.h"
+
+namespace mjbench::flow2act {
+
+struct DemoSet {
+  std::vector<RawSample> samples;
+  std::vector<std::string> tasks;
+  int demos = 0;
+  // Frozen-backbone features of every sample ([N, C, 768, S/16, S/16], row = feature_index);
+  // undefined for the scratch encoder.
+  torch::Tensor features;
+};
+// Reads up to `max_demos` (-1: all) train demos per task; throws std::runtime_error naming a
+// missing folder or an unreadable file.
+DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& tasks, const ModelConfig& model,
+                    int max_demos = -1);
+
+// The loss of one batch, and how it splits.
+struct StepLoss {
+  torch::Tensor total;
+  double flow = 0;          // weighted flow loss
+  double flow_error = 0;    // mean squared error of u before weighting
+  double open_bce = 0;
+  double ignore_bce = 0;
+};
+// The training loss of a batch (used by the trainer and by tests): context once, then the MeanFlow
+// or flow-matching objective with DRS radii from each sample's t.
+StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch& batch, bool drs_active,
+                   at::Generator& generator);
+
+// Samples actions: `nfe` network evaluations (MeanFlow intervals or flow-matching Euler steps)
+// from noise drawn with `generator`. Returns {actions [Bt, 9], logits [Bt, 2]} (logits from the first
+// evaluation, the global view).
+std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const Batch& batch, int nfe,
+                                                      at::Generator& generator);
+
+struct TrainOptions {
+  std::string out_dir;
+  int64_t steps = -1;   // overrides train.steps (the schedule's length)
+  bool resume = false;
+  int64_t stop_after = -1;  // stop (with a checkpoint) once this many steps are done, as if killed
+  bool progress = true; // a line per log interval on stderr
+};
+struct TrainSummary {
+  int64_t steps = 0;
+  double final_loss = 0;
+  double samples_per_second = 0;
+  double peak_rss_mib = 0;
+  std::string checkpoint;
+};
+TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const TrainOptions& options);
+
+// Seeds for step s (purpose 1: batch sampling/augmentation, 2: noise and times).
+uint64_t StepSeed(uint64_t seed, int64_t step, int purpose);
+// The batch of step s: indices drawn uniformly, each sample featurised with augmentation.
+Batch MakeTrainBatch(const DemoSet& demos, const Checkpoint& meta, int64_t step);
+// Learning rate at a step: linear warm-up to lr, then cosine decay to 0 at total_steps.
+double LearningRate(const TrainConfig& train, int64_t step, int64_t total_steps);
+// Peak resident memory of this process (VmHWM) in MiB.
+double PeakRssMiB();
+
+}  // namespace mjbench::flow2act
