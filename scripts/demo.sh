@@ -1,26 +1,24 @@
 #!/usr/bin/env bash
-# Sets mjbench up and runs the main job: the oracle (the task experts through the planner) on
-# GNFactor's few-shot suite, 2 test episodes per task and seed index on 2 worker processes, then
-# prints the result table. Re-running resumes from the records in out/sweep (nothing is redone).
-# Until all ten few_shot_10 tasks are registered it renders the example scene instead.
+# Sets mjbench up and runs the main job: a short version of the whole loop on one task of the
+# few-shot suite (front camera, 128x128). It records 20 expert demos of turn_tap, trains Flow2Act
+# (policy/configs/flow2act_cpu.json) for 600 steps, evaluates it at 1 network evaluation per action
+# beside the oracle on 10 test episodes each, and prints the table. About six minutes on 2 cores
+# after the build. Each stage is skipped when its output exists (delete out/demo to start over).
+# The experiment at the real CPU scale, with its commands: results/flow2act_cpu/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 mjbench=build/cli/mjbench
+task=turn_tap
+out=out/demo
 
-# The tasks of benchmark/protocols/few_shot_10.json.
-few_shot=(close_jar open_drawer sweep_to_dustpan_of_size meat_off_grill turn_tap
-          slide_block_to_color_target put_item_in_drawer reach_and_drag push_buttons stack_blocks)
-registered=$("$mjbench" tasks | awk 'NR > 1 {print $1}')
-missing=()
-for t in "${few_shot[@]}"; do
-  grep -qx "$t" <<<"$registered" || missing+=("$t")
-done
-
-if ((${#missing[@]} == 0)); then
-  "$mjbench" sweep --protocol few_shot_10 --policy oracle --episodes 2 --workers 2 --out out/sweep
-  "$mjbench" tables out/sweep
-else
-  echo "demo: few_shot_10 tasks not registered yet (${missing[*]}): rendering the example scene instead"
-  "$mjbench" render --out out/render --seed 0
-fi
+[ -d "$out/demos/$task/train" ] ||
+  "$mjbench" demos --task "$task" --episodes 20 --cameras front --out "$out/demos"
+[ -f "$out/run/checkpoint.pt" ] ||
+  "$mjbench" train --task "$task" --demos "$out/demos" --config policy/configs/flow2act_cpu.json \
+    --out "$out/run" --steps 600
+# eval resumes from its records, so a finished evaluation is not redone.
+"$mjbench" eval --task "$task" --policy flow2act --checkpoint "$out/run/checkpoint.pt" --nfe 1 \
+  --cameras front --episodes 10 --out "$out/records/flow2act"
+"$mjbench" eval --task "$task" --policy oracle --cameras front --episodes 10 --out "$out/records/oracle"
+"$mjbench" tables "$out"/records/*

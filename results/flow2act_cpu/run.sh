@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The CPU-scale Flow2Act experiment (results/flow2act_cpu/README.md): demos -> three trainings ->
+# sweeps -> tables and plots. Run from the repository root after scripts/setup.sh. Each stage skips
+# what exists (sweeps resume from their records), so an interrupted run continues.
+#   results/flow2act_cpu/run.sh [WORK_DIR]     (demos and checkpoints go to WORK_DIR, default out/flow2act_cpu)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+mjbench=build/cli/mjbench
+here=results/flow2act_cpu
+work=${1:-out/flow2act_cpu}
+protocol=$here/few_shot_3.json
+tasks=(open_drawer turn_tap slide_block_to_color_target)
+steps=1200
+
+for t in "${tasks[@]}"; do
+  [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
+done
+
+# The three trainings run side by side (one torch thread each); same steps, batch and seed.
+task_flags=()
+for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
+train() {  # RUN CONFIG
+  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
+  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "policy/configs/$2.json" \
+    --out "$work/runs/$1" --steps "$steps" --seed 0 > "$work/runs/$1.log" 2>&1
+}
+mkdir -p "$work/runs"
+train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
+wait
+for r in flow2act flowmatch wo_drs; do
+  mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
+  cp "$work/runs/$r.log" "$here/runs/$r/train.log"
+done
+
+sweep() {  # OUT_NAME ARGS...
+  local out=$1; shift
+  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$out" "$@"
+}
+sweep oracle --policy oracle
+sweep random --policy random
+sweep flow2act --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe 1
+for k in 2 4; do  # MeanFlow can also take K steps of its average velocity
+  sweep "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
+done
+for k in 1 2 4 8 16; do
+  sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
+done
+sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
+
+"$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
+"$mjbench" tables "$here"/records/* --layout ablation --out "$here/ablation.md"
