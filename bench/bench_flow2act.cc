@@ -33,14 +33,6 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-Checkpoint MetaFor(const Flow2ActConfig& config, const std::vector<std::string>& instructions) {
-  Checkpoint meta;
-  meta.config = config;
-  meta.vocab = Vocabulary::FromInstructions(instructions);
-  meta.workspace = DefaultWorkspace(config.model.workspace_margin);
-  meta.total_steps = config.train.steps;
-  return meta;
-}
 
 double InferenceMs(const Checkpoint& meta, const RawSample& raw, int nfe, int repeats) {
   torch::manual_seed(0);
@@ -81,7 +73,7 @@ int main(int argc, char** argv) {
               config.model.fusion.kind.c_str(), static_cast<long long>(config.model.geo_tokens),
               config.model.backbone.c_str());
   std::printf("\ninference, batch 1, median of %d (ms per action, features included):\n", repeats);
-  Checkpoint meanflow = MetaFor(config, instructions);
+  Checkpoint meanflow = NewRunMeta(config, instructions, config.train.steps);
   meanflow.config.model.head = "meanflow";
   const double mf1 = InferenceMs(meanflow, raw, 1, repeats);
   std::printf("  %-34s %8.1f\n", "MeanFlow, SG-SSD, 1 NFE", mf1);
@@ -112,7 +104,7 @@ int main(int argc, char** argv) {
     demos.samples.push_back(s);
   }
   for (const char* head : {"meanflow", "flowmatch"}) {
-    Checkpoint meta = MetaFor(config, instructions);
+    Checkpoint meta = NewRunMeta(config, instructions, config.train.steps);
     meta.config.model.head = head;
     torch::manual_seed(0);
     Flow2ActNet net = MakeNetwork(meta);

@@ -79,18 +79,7 @@ const std::string& DemoDir() {
   return dir;
 }
 
-Checkpoint MetaFor(const Flow2ActConfig& config, const DemoSet& demos, int64_t total_steps) {
-  Checkpoint meta;
-  meta.config = config;
-  std::vector<std::string> instructions;
-  for (const RawSample& s : demos.samples) instructions.insert(instructions.end(), s.instructions.begin(), s.instructions.end());
-  meta.vocab = Vocabulary::FromInstructions(instructions);
-  meta.workspace = DefaultWorkspace(config.model.workspace_margin);
-  meta.total_steps = total_steps;
-  return meta;
-}
 
-// --- (d) geometry -------------------------------------------------------------------------------
 
 TEST(Flow2ActGeometry, SixDRotationAndQuaternionRoundTrip) {
   torch::manual_seed(1);
@@ -179,7 +168,7 @@ TEST(Flow2ActDrs, RadiusFollowsTheScheduleAndTheCurriculumSwitches) {
 TEST(Flow2ActModel, JvpOfTheFullVelocityMatchesFiniteDifferences) {
   Flow2ActConfig config = TinyConfig();
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
-  const Checkpoint meta = MetaFor(config, demos, 10);
+  const Checkpoint meta = NewRunMeta(config, demos, 10);
   torch::manual_seed(3);
   Flow2ActNet net = MakeNetwork(meta);
   net->to(torch::kFloat64);
@@ -276,7 +265,7 @@ TEST(Flow2ActRadio, FrozenBackboneFeaturesAreCachedAndMatchALivePass) {
   EXPECT_EQ(demos.features.sizes(), (std::vector<int64_t>{static_cast<int64_t>(demos.samples.size()), 1, 768, 8, 8}));
 
   // The cache row of a sample equals a live pass over the same images (what the policy computes).
-  const Checkpoint meta = MetaFor(config, demos, 3);
+  const Checkpoint meta = NewRunMeta(config, demos, 3);
   Batch batch = MakeTrainBatch(demos, meta, 0);
   ASSERT_TRUE(batch.backbone.defined());
   FrozenBackbone live(config.model);
@@ -378,7 +367,7 @@ TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
   Flow2ActConfig config = TinyConfig();
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
   const std::string dir = TempDir("errors");
-  Checkpoint meta = MetaFor(config, demos, 1);
+  Checkpoint meta = NewRunMeta(config, demos, 1);
   Flow2ActNet net = MakeNetwork(meta), ema = MakeNetwork(meta);
   SaveCheckpoint(dir + "/good.pt", meta, net, ema, nullptr);
 

@@ -113,6 +113,22 @@ RawSample SampleFromObservation(const sim::Observation& obs, const ModelConfig& 
   return s;
 }
 
+torch::Tensor ImagesOf(const RawSample& sample, int64_t S) {
+  const int64_t C = static_cast<int64_t>(sample.rgb.size());
+  torch::Tensor images = torch::empty({C, 3, S, S}, torch::kFloat32);
+  float* rgb = images.data_ptr<float>();
+  for (int64_t c = 0; c < C; ++c) {
+    if (static_cast<int64_t>(sample.rgb[c].size()) != S * S * 3) {
+      throw std::invalid_argument("sample camera " + std::to_string(c) + " is not " + std::to_string(S) + "x" +
+                                  std::to_string(S));
+    }
+    for (int64_t px = 0; px < S * S; ++px) {
+      for (int64_t k = 0; k < 3; ++k) rgb[(c * 3 + k) * S * S + px] = sample.rgb[c][3 * px + k] / 255.0f;
+    }
+  }
+  return images;
+}
+
 Features Featurize(const RawSample& sample, const ModelConfig& model, const Workspace& workspace,
                    const Vocabulary& vocab, const FeaturizeOptions& options, sim::Rng& rng) {
   const int64_t S = model.image_size, C = static_cast<int64_t>(sample.rgb.size());
@@ -134,11 +150,10 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
 
   Features out;
   out.feature_index = sample.feature_index;
-  out.rgb = torch::empty({C, 3, S, S}, torch::kFloat32);
+  out.rgb = ImagesOf(sample, S);
   out.patch_pos = torch::zeros({C * patches, 3}, torch::kFloat32);
   out.patch_has = torch::zeros({C * patches}, torch::kFloat32);
   std::vector<float> cloud;  // valid points: x y z r g b (normalised xyz)
-  float* rgb = out.rgb.data_ptr<float>();
   float* ppos = out.patch_pos.data_ptr<float>();
   float* phas = out.patch_has.data_ptr<float>();
   for (int64_t c = 0; c < C; ++c) {
@@ -150,7 +165,6 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
     for (int64_t v = 0; v < S; ++v) {
       for (int64_t u = 0; u < S; ++u) {
         const int64_t px = v * S + u;
-        for (int k = 0; k < 3; ++k) rgb[((c * 3 + k) * S + v) * S + u] = sample.rgb[c][3 * px + k] / 255.0f;
         const Eigen::Vector3d p(sample.xyz[c][3 * px], sample.xyz[c][3 * px + 1], sample.xyz[c][3 * px + 2]);
         if (!p.allFinite()) continue;
         const Eigen::Vector3d q = motion.Apply(p);

@@ -57,6 +57,9 @@ struct RawSample {
 RawSample SampleFromObservation(const sim::Observation& obs, const ModelConfig& model,
                                 const std::vector<GripperPose>& history, const std::vector<std::string>& instructions);
 GripperPose PoseOf(const sim::LowDimState& s);
+// The sample's images, [C, 3, S, S] float in [0, 1] (throws std::invalid_argument naming a camera
+// that is not S x S).
+torch::Tensor ImagesOf(const RawSample& sample, int64_t image_size);
 // The last `length` poses (padded at the front by repeating the oldest).
 std::vector<GripperPose> PadHistory(const std::vector<GripperPose>& poses, int64_t length);
 

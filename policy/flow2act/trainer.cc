@@ -74,23 +74,17 @@ namespace {
 void CacheBackboneFeatures(DemoSet& set, const ModelConfig& model) {
   FrozenBackbone backbone(model);
   const int64_t S = model.image_size;
-  const int64_t C = static_cast<int64_t>(model.cameras.size());
   const int64_t N = static_cast<int64_t>(set.samples.size());
   constexpr int64_t kChunk = 16;
   std::vector<torch::Tensor> parts;
   for (int64_t begin = 0; begin < N; begin += kChunk) {
     const int64_t end = std::min(N, begin + kChunk);
-    auto rgb = torch::empty({end - begin, C, 3, S, S}, torch::kFloat32);
-    auto a = rgb.accessor<float, 5>();
+    std::vector<torch::Tensor> images;
     for (int64_t i = begin; i < end; ++i) {
-      for (int64_t c = 0; c < C; ++c) {
-        const std::vector<uint8_t>& px = set.samples[i].rgb[c];
-        for (int64_t v = 0; v < S; ++v)
-          for (int64_t u = 0; u < S; ++u)
-            for (int64_t k = 0; k < 3; ++k) a[i - begin][c][k][v][u] = px[3 * (v * S + u) + k] / 255.0f;
-      }
+      images.push_back(ImagesOf(set.samples[i], S));
       set.samples[i].feature_index = i;
     }
+    const torch::Tensor rgb = torch::stack(images);  // [chunk, C, 3, S, S]
     parts.push_back(backbone.Features(rgb));
   }
   set.features = torch::cat(parts, 0);
@@ -171,6 +165,24 @@ std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const 
   return {actions, logits};
 }
 
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions,
+                      int64_t total_steps) {
+  Checkpoint meta;
+  meta.config = config;
+  meta.vocab = Vocabulary::FromInstructions(instructions);
+  meta.workspace = DefaultWorkspace(config.model.workspace_margin);
+  meta.total_steps = total_steps;
+  return meta;
+}
+
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const DemoSet& demos, int64_t total_steps) {
+  std::vector<std::string> instructions;
+  for (const RawSample& s : demos.samples) instructions.insert(instructions.end(), s.instructions.begin(), s.instructions.end());
+  Checkpoint meta = NewRunMeta(config, instructions, total_steps);
+  for (const std::string& t : demos.tasks) meta.tasks += (meta.tasks.empty() ? "" : ",") + t;
+  return meta;
+}
+
 uint64_t StepSeed(uint64_t seed, int64_t step, int purpose) {
   return sim::SplitMix64(sim::SplitMix64(seed) ^ sim::SplitMix64(static_cast<uint64_t>(step) * 4 + purpose));
 }
@@ -225,13 +237,7 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
     }
   } else {
     if (options.resume) throw std::runtime_error("train --resume: no checkpoint at " + checkpoint_path);
-    meta.config = config;
-    std::vector<std::string> instructions;
-    for (const RawSample& s : demos.samples) instructions.insert(instructions.end(), s.instructions.begin(), s.instructions.end());
-    meta.vocab = Vocabulary::FromInstructions(instructions);
-    meta.workspace = DefaultWorkspace(config.model.workspace_margin);
-    meta.total_steps = options.steps > 0 ? options.steps : config.train.steps;
-    for (const std::string& t : demos.tasks) meta.tasks += (meta.tasks.empty() ? "" : ",") + t;
+    meta = NewRunMeta(config, demos, options.steps > 0 ? options.steps : config.train.steps);
     torch::manual_seed(config.train.seed);
     model = MakeNetwork(meta);
     ema = MakeNetwork(meta);

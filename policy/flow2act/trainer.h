@@ -66,6 +66,12 @@ struct TrainSummary {
 };
 TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const TrainOptions& options);
 
+// A fresh run's checkpoint metadata (step 0): the config, the vocabulary of the instructions, the
+// default workspace and the schedule length; the DemoSet form also names its tasks.
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions,
+                      int64_t total_steps);
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const DemoSet& demos, int64_t total_steps);
+
 // Seeds for step s (purpose 1: batch sampling/augmentation, 2: noise and times).
 uint64_t StepSeed(uint64_t seed, int64_t step, int purpose);
 // The batch of step s: indices drawn uniformly, each sample featurised with augmentation.
