@@ -121,6 +121,41 @@ TEST(MeanFlowTimes, SortedLogitNormalWithExactFractionEqual) {
   EXPECT_NEAR(fm.std().item<double>(), 0.5, 0.02);
 }
 
+TEST(MeanFlowTimes, UniformWithSubsetsFromZero) {
+  auto generator = at::detail::createCPUGenerator(5);
+  FlowObjectiveOptions options;
+  options.time_distribution = TimeDistribution::kUniform;
+  options.fraction_r_equals_t = 0.5;
+  options.fraction_r_zero = 0.25;
+  const FlowTimes times = SampleMeanFlowTimes(1000, options, generator, F64());
+  const torch::Tensor from_zero = times.r == 0;
+  EXPECT_EQ(from_zero.sum().item<int64_t>(), 250);
+  EXPECT_EQ((times.r == times.t).sum().item<int64_t>(), 500);  // disjoint from the r = 0 subset
+  EXPECT_TRUE((times.r <= times.t).all().item<bool>());
+  EXPECT_TRUE((times.t > 0).all().item<bool>());
+  // The r = 0 rows are spread over the batch too, and their t spans (0, 1): the larger of two uniforms.
+  EXPECT_LT(from_zero.slice(0, 0, 250).sum().item<int64_t>(), 150);
+  const torch::Tensor t_from_zero = times.t.masked_select(from_zero);
+  EXPECT_GT(t_from_zero.max().item<double>(), 0.95);
+  EXPECT_LT(t_from_zero.min().item<double>(), 0.2);
+
+  // Without the subsets, {r, t} are two uniform draws: mean 1/2, variance 1/12.
+  options.fraction_r_equals_t = 0.0;
+  options.fraction_r_zero = 0.0;
+  const FlowTimes sorted = SampleMeanFlowTimes(20000, options, generator, F64());
+  const torch::Tensor both = torch::cat({sorted.r, sorted.t});
+  EXPECT_NEAR(both.mean().item<double>(), 0.5, 0.01);
+  EXPECT_NEAR(both.var().item<double>(), 1.0 / 12.0, 0.003);
+  EXPECT_NEAR(sorted.t.mean().item<double>(), 2.0 / 3.0, 0.01);  // the larger of two uniforms
+  const torch::Tensor fm = SampleFlowMatchingTimes(20000, options, generator, F64());
+  EXPECT_NEAR(fm.mean().item<double>(), 0.5, 0.01);
+  EXPECT_GT((fm > 0.95).sum().item<int64_t>(), 800);  // t near 1, where sampling starts, is not rare
+
+  options.fraction_r_equals_t = 0.8;
+  options.fraction_r_zero = 0.3;
+  ExpectInvalid([&] { SampleMeanFlowTimes(4, options, generator); }, "fraction_r_zero = 0.3");
+}
+
 TEST(MeanFlowJvp, AnalyticField) {
   auto generator = at::detail::createCPUGenerator(1);
   const torch::Tensor z = torch::randn({5, 3}, generator, F64());

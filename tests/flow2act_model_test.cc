@@ -439,6 +439,12 @@ TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("train.stpes"), std::string::npos) << e.what();
   }
+  try {
+    ConfigFromJson(nlohmann::json::parse(R"({"objective": {"time_distribution": "beta"}})"));
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'beta'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Flow2ActErrors, ShippedConfigsAreValid) {

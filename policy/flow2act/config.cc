@@ -95,9 +95,11 @@ void ReadModel(const json& j, const std::string& path, ModelConfig* m) {
 
 void ReadObjective(const json& j, const std::string& path, ObjectiveConfig* o) {
   ObjectReader r(j, path);
+  r.Read("time_distribution", &o->time_distribution);
   r.Read("time_mean", &o->time_mean);
   r.Read("time_std", &o->time_std);
   r.Read("fraction_r_equals_t", &o->fraction_r_equals_t);
+  r.Read("fraction_r_zero", &o->fraction_r_zero);
   r.Read("adaptive_p", &o->adaptive_p);
   r.Read("adaptive_c", &o->adaptive_c);
   r.Read("flow_matching_time_mean", &o->flow_matching_time_mean);
@@ -170,7 +172,8 @@ json ToJson(const Flow2ActConfig& c) {
         {"text_layers", m.text_layers}, {"text_embeddings", m.text_embeddings}, {"history", m.history},
         {"head", m.head}, {"head_hidden", m.head_hidden}, {"workspace_margin", m.workspace_margin}}},
       {"objective",
-       {{"time_mean", o.time_mean}, {"time_std", o.time_std}, {"fraction_r_equals_t", o.fraction_r_equals_t},
+       {{"time_distribution", o.time_distribution}, {"time_mean", o.time_mean}, {"time_std", o.time_std},
+        {"fraction_r_equals_t", o.fraction_r_equals_t}, {"fraction_r_zero", o.fraction_r_zero},
         {"adaptive_p", o.adaptive_p}, {"adaptive_c", o.adaptive_c},
         {"flow_matching_time_mean", o.flow_matching_time_mean}, {"flow_matching_time_std", o.flow_matching_time_std},
         {"open_weight", o.open_weight},
@@ -227,6 +230,11 @@ void Validate(const Flow2ActConfig& c) {
   Require(m.history >= 1, "model.history must be >= 1");
   Require(c.objective.fraction_r_equals_t >= 0 && c.objective.fraction_r_equals_t <= 1,
           "objective.fraction_r_equals_t must be in 0..1");
+  Require(c.objective.fraction_r_zero >= 0 && c.objective.fraction_r_equals_t + c.objective.fraction_r_zero <= 1,
+          "objective.fraction_r_zero = " + std::to_string(c.objective.fraction_r_zero) +
+              "; expected >= 0 with fraction_r_equals_t + fraction_r_zero <= 1");
+  Require(c.objective.time_distribution == "logit_normal" || c.objective.time_distribution == "uniform",
+          "objective.time_distribution = '" + c.objective.time_distribution + "'; expected 'logit_normal' or 'uniform'");
   Require(c.train.steps > 0 && c.train.batch > 0, "train.steps and train.batch must be positive");
   Require(c.train.loader_threads >= 0, "train.loader_threads must be >= 0");
   Require(c.train.ema_decay >= 0 && c.train.ema_decay < 1, "train.ema_decay must be in [0, 1)");

@@ -63,9 +63,13 @@ struct ModelConfig {
 };
 
 struct ObjectiveConfig {
+  // MeanFlow's (r, t) and flow matching's t: "logit_normal" (MeanFlow's image models, FlowRAM) or "uniform" (the
+  // paper's Algorithm 1, and every shipped config: see docs/flow2act.md for what each measured).
+  std::string time_distribution = "logit_normal";
   double time_mean = -0.4;
   double time_std = 1.0;
   double fraction_r_equals_t = 0.5;
+  double fraction_r_zero = 0.0;  // MeanFlow samples with r = 0: intervals from the data end (one-step's)
   double adaptive_p = 1.0;
   double adaptive_c = 1e-3;
   double flow_matching_time_mean = 0.0;  // flow matching's logit-normal t (FlowRAM: (0, 1))

@@ -62,8 +62,10 @@ torch::Tensor PerSample(const torch::Tensor& time, const torch::Tensor& like) {
   return time.view(shape);
 }
 
-torch::Tensor LogitNormal(int64_t batch, int64_t rows, double mean, double std, at::Generator& generator,
-                          const torch::TensorOptions& tensor_options) {
+// [rows, batch] times in (0, 1).
+torch::Tensor DrawTimes(int64_t batch, int64_t rows, TimeDistribution distribution, double mean, double std,
+                        at::Generator& generator, const torch::TensorOptions& tensor_options) {
+  if (distribution == TimeDistribution::kUniform) return torch::rand({rows, batch}, generator, tensor_options);
   return torch::sigmoid(torch::randn({rows, batch}, generator, tensor_options) * std + mean);
 }
 
@@ -118,6 +120,9 @@ void ValidateFlowObjectiveOptions(const FlowObjectiveOptions& options) {
   check("time_std", options.time_std, options.time_std >= 0.0, ">= 0");
   check("fraction_r_equals_t", options.fraction_r_equals_t,
         options.fraction_r_equals_t >= 0.0 && options.fraction_r_equals_t <= 1.0, "in [0, 1]");
+  check("fraction_r_zero", options.fraction_r_zero,
+        options.fraction_r_zero >= 0.0 && options.fraction_r_zero + options.fraction_r_equals_t <= 1.0,
+        ">= 0 with fraction_r_equals_t + fraction_r_zero <= 1");
   check("adaptive_p", options.adaptive_p, options.adaptive_p >= 0.0, ">= 0");
   check("adaptive_c", options.adaptive_c,
         options.adaptive_p == 0.0 ? options.adaptive_c >= 0.0 : options.adaptive_c > 0.0,
@@ -130,16 +135,23 @@ FlowTimes SampleMeanFlowTimes(int64_t batch, const FlowObjectiveOptions& options
                               const torch::TensorOptions& tensor_options) {
   CheckBatch("SampleMeanFlowTimes", batch);
   ValidateFlowObjectiveOptions(options);
-  const torch::Tensor pair = LogitNormal(batch, 2, options.time_mean, options.time_std, generator, tensor_options);
+  const torch::Tensor pair = DrawTimes(batch, 2, options.time_distribution, options.time_mean, options.time_std,
+                                       generator, tensor_options);
   FlowTimes times{torch::minimum(pair[0], pair[1]), torch::maximum(pair[0], pair[1])};
-  // A random subset (not the first rows: batches need not be shuffled) of fixed size gets r = t.
-  const auto equal = static_cast<int64_t>(std::llround(options.fraction_r_equals_t * static_cast<double>(batch)));
+  // Random subsets (not the first rows: batches need not be shuffled) of fixed sizes get r = t and r = 0.
+  const auto count = [batch](double fraction) {
+    return static_cast<int64_t>(std::llround(fraction * static_cast<double>(batch)));
+  };
+  const int64_t equal = count(options.fraction_r_equals_t);
+  const int64_t from_zero = std::min(batch - equal, count(options.fraction_r_zero));
   const torch::Tensor order = torch::randperm(batch, generator, torch::TensorOptions(torch::kLong));
-  if (equal > 0) {
+  const auto mask_of = [&](int64_t begin, int64_t end) {
     torch::Tensor mask = torch::zeros({batch}, torch::TensorOptions(torch::kBool));
-    mask.index_fill_(0, order.slice(0, 0, equal), true);
-    times.r = torch::where(mask.to(times.t.device()), times.t, times.r);
-  }
+    mask.index_fill_(0, order.slice(0, begin, end), true);
+    return mask.to(times.t.device());
+  };
+  if (equal > 0) times.r = torch::where(mask_of(0, equal), times.t, times.r);
+  if (from_zero > 0) times.r = torch::where(mask_of(equal, equal + from_zero), torch::zeros_like(times.r), times.r);
   return times;
 }
 
@@ -147,8 +159,8 @@ torch::Tensor SampleFlowMatchingTimes(int64_t batch, const FlowObjectiveOptions&
                                       const torch::TensorOptions& tensor_options) {
   CheckBatch("SampleFlowMatchingTimes", batch);
   ValidateFlowObjectiveOptions(options);
-  return LogitNormal(batch, 1, options.flow_matching_time_mean, options.flow_matching_time_std, generator,
-                     tensor_options)[0];
+  return DrawTimes(batch, 1, options.time_distribution, options.flow_matching_time_mean,
+                   options.flow_matching_time_std, generator, tensor_options)[0];
 }
 
 std::pair<torch::Tensor, torch::Tensor> MeanFlowJvp(const VelocityField& u, const torch::Tensor& z,

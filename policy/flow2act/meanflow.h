@@ -28,21 +28,32 @@ namespace mjbench::flow2act {
 using VelocityField =
     std::function<torch::Tensor(const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t)>;
 
+// How times are drawn: logit-normal (MeanFlow's and FlowRAM's choice for their budgets) or uniform on (0, 1).
+// Logit-normal rarely lands near t = 1, the time one-step and few-step sampling start from.
+enum class TimeDistribution { kLogitNormal, kUniform };
+
 struct FlowObjectiveOptions {
-  // MeanFlow's (r, t): both ~ logit-normal(time_mean, time_std), sorted so that r <= t; then a random subset of
-  // round(fraction_r_equals_t * B) samples gets r = t (plain flow matching inside MeanFlow).
+  TimeDistribution time_distribution = TimeDistribution::kLogitNormal;
+  // MeanFlow's (r, t): two draws (logit-normal(time_mean, time_std) or uniform), sorted so that r <= t; then a
+  // random subset of round(fraction_r_equals_t * B) samples gets r = t (plain flow matching inside MeanFlow) and a
+  // disjoint one of round(fraction_r_zero * B) samples gets r = 0 (t kept): intervals that start at the data,
+  // the family u(z, 0, t) that one-step sampling evaluates at t = 1. The MeanFlow identity is a differential
+  // equation in t, so u(., 0, 1) is pinned down only by training r = 0 along a range of t; training (0, 1)
+  // alone leaves it free (measured: a 5-keyframe overfit went from 11 cm to 89 cm at one step).
   double time_mean = -0.4, time_std = 1.0;
   double fraction_r_equals_t = 0.5;
+  double fraction_r_zero = 0.0;
   // Adaptive loss weight w = 1 / stopgrad(||delta||^2 + c)^p per sample; p = 0 turns it off. c > 0 when p > 0.
   double adaptive_p = 1.0, adaptive_c = 1e-3;
-  // Flow matching's t ~ logit-normal(flow_matching_time_mean, flow_matching_time_std) (FlowRAM: (0, 1)).
+  // Flow matching's t ~ logit-normal(flow_matching_time_mean, flow_matching_time_std) (FlowRAM: (0, 1)), or
+  // uniform.
   double flow_matching_time_mean = 0.0, flow_matching_time_std = 1.0;
   // Whether flow matching uses the adaptive weight too (off: plain squared error, as FlowRAM).
   bool flow_matching_adaptive = false;
 };
 
 // Throws std::invalid_argument naming the first bad option (non-finite, negative std or p, fraction outside
-// [0, 1], c <= 0 with p > 0).
+// [0, 1] or fractions summing past 1, c <= 0 with p > 0).
 void ValidateFlowObjectiveOptions(const FlowObjectiveOptions& options);
 
 struct FlowLoss {
@@ -56,11 +67,11 @@ struct FlowTimes {
   torch::Tensor t;  // [B]
 };
 
-// MeanFlow's (r, t) draw (see FlowObjectiveOptions), in `tensor_options`' dtype. Draw order: a [2, B] normal,
-// then a permutation of B choosing the r = t subset.
+// MeanFlow's (r, t) draw (see FlowObjectiveOptions), in `tensor_options`' dtype. Draw order: a [2, B] normal
+// (or uniform), then a permutation of B whose first entries choose the r = t subset and the next the r = 0 one.
 FlowTimes SampleMeanFlowTimes(int64_t batch, const FlowObjectiveOptions& options, at::Generator& generator,
                               const torch::TensorOptions& tensor_options = torch::kFloat);
-// Flow matching's t ~ logit-normal(flow_matching_time_mean, flow_matching_time_std), [B].
+// Flow matching's t ~ logit-normal(flow_matching_time_mean, flow_matching_time_std) or uniform, [B].
 torch::Tensor SampleFlowMatchingTimes(int64_t batch, const FlowObjectiveOptions& options, at::Generator& generator,
                                       const torch::TensorOptions& tensor_options = torch::kFloat);
 

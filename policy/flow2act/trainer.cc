@@ -29,9 +29,11 @@ using torch::indexing::Slice;
 
 FlowObjectiveOptions ObjectiveOptions(const ObjectiveConfig& o) {
   FlowObjectiveOptions f;
+  f.time_distribution = o.time_distribution == "uniform" ? TimeDistribution::kUniform : TimeDistribution::kLogitNormal;
   f.time_mean = o.time_mean;
   f.time_std = o.time_std;
   f.fraction_r_equals_t = o.fraction_r_equals_t;
+  f.fraction_r_zero = o.fraction_r_zero;
   f.adaptive_p = o.adaptive_p;
   f.adaptive_c = o.adaptive_c;
   f.flow_matching_time_mean = o.flow_matching_time_mean;
