@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The first CPU-scale Flow2Act experiment, with logit-normal times (README.md here): demos -> three
+# trainings -> sweeps -> tables and plots. It reproduces this folder only with the configs of commit
+# 2716505 (the shipped configs have drawn times uniformly since; results/flow2act_cpu is that run).
+# Run from the repository root after scripts/setup.sh. Each stage skips what exists (sweeps resume
+# from their records), so an interrupted run continues.
+#   results/flow2act_cpu_logit_normal/run.sh [WORK_DIR]   (demos and checkpoints go to WORK_DIR)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+mjbench=build/cli/mjbench
+here=results/flow2act_cpu_logit_normal
+work=${1:-out/flow2act_cpu_logit_normal}
+protocol=$here/few_shot_3.json
+tasks=(open_drawer turn_tap slide_block_to_color_target)
+steps=1200
+
+for t in "${tasks[@]}"; do
+  [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
+done
+
+# The three trainings run side by side (one torch thread each); same steps, batch and seed.
+task_flags=()
+for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
+train() {  # RUN CONFIG
+  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
+  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "policy/configs/$2.json" \
+    --out "$work/runs/$1" --steps "$steps" --seed 0 > "$work/runs/$1.log" 2>&1
+}
+mkdir -p "$work/runs"
+train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
+wait
+# A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
+steps=2400 train flow2act_2400 flow2act_cpu
+for r in flow2act flowmatch wo_drs flow2act_2400; do
+  mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
+  cp "$work/runs/$r.log" "$here/runs/$r/train.log"
+done
+
+sweep() {  # OUT_NAME ARGS...
+  local out=$1; shift
+  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$out" "$@"
+}
+sweep oracle --policy oracle
+sweep random --policy random
+sweep flow2act --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe 1
+for k in 2 4; do  # MeanFlow can also take K steps of its average velocity
+  sweep "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
+done
+for k in 1 2 4 8 16; do
+  sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
+done
+sweep flow2act_2400 --policy flow2act --method "Flow2Act (2400 steps)" --checkpoint "$work/runs/flow2act_2400/checkpoint.pt" --nfe 1
+sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
+
+"$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
+"$mjbench" tables "$here"/records/* --layout ablation --out "$here/ablation.md"
