@@ -10,7 +10,7 @@ here=results/flow2act_cpu
 work=${1:-out/flow2act_cpu}
 protocol=$here/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
-steps=1200
+steps=2400
 
 for t in "${tasks[@]}"; do
   [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
@@ -27,9 +27,7 @@ train() {  # RUN CONFIG
 mkdir -p "$work/runs"
 train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
 wait
-# A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
-steps=2400 train flow2act_2400 flow2act_cpu
-for r in flow2act flowmatch wo_drs flow2act_2400; do
+for r in flow2act flowmatch wo_drs; do
   mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
   cp "$work/runs/$r.log" "$here/runs/$r/train.log"
 done
@@ -47,7 +45,6 @@ done
 for k in 1 2 4 8 16; do
   sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
 done
-sweep flow2act_2400 --policy flow2act --method "Flow2Act (2400 steps)" --checkpoint "$work/runs/flow2act_2400/checkpoint.pt" --nfe 1
 sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
 
 "$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
