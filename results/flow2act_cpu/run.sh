@@ -27,7 +27,9 @@ train() {  # RUN CONFIG
 mkdir -p "$work/runs"
 train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
 wait
-for r in flow2act flowmatch wo_drs; do
+# A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
+steps=4800 train flow2act_4800 flow2act_cpu
+for r in flow2act flowmatch wo_drs flow2act_4800; do
   mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
   cp "$work/runs/$r.log" "$here/runs/$r/train.log"
 done
@@ -45,6 +47,7 @@ done
 for k in 1 2 4 8 16; do
   sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
 done
+sweep flow2act_4800 --policy flow2act --method "Flow2Act (4800 steps)" --checkpoint "$work/runs/flow2act_4800/checkpoint.pt" --nfe 1
 sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
 
 "$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
