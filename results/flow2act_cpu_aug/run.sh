@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The CPU-scale Flow2Act experiment with stronger rigid-motion augmentation
+# (results/flow2act_cpu_aug/README.md): the same demos, protocol, budget and seed as
+# results/flow2act_cpu, the configs in ./configs. Run from the repository root after
+# scripts/setup.sh; every stage skips what exists, and sweeps resume from their records.
+#   results/flow2act_cpu_aug/run.sh [WORK_DIR]   (demos and checkpoints, default out/flow2act_cpu_aug)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+mjbench=build/cli/mjbench
+here=results/flow2act_cpu_aug
+work=${1:-out/flow2act_cpu_aug}
+protocol=results/flow2act_cpu/few_shot_3.json
+tasks=(open_drawer turn_tap slide_block_to_color_target)
+
+for t in "${tasks[@]}"; do
+  [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
+done
+
+task_flags=()
+for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
+fit() {  # RUN CONFIG: 2400 steps of batch 16, seed 0, as results/flow2act_cpu
+  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
+  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "$here/configs/$2.json" \
+    --out "$work/runs/$1" --steps 2400 --seed 0 > "$work/runs/$1.log" 2>&1
+}
+mkdir -p "$work/runs"
+fit flow2act flow2act_cpu_aug & fit flowmatch flow2act_cpu_aug_wo_meanflow & fit flow2act_strong flow2act_cpu_aug_strong &
+wait
+for r in flow2act flowmatch flow2act_strong; do
+  mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
+  cp "$work/runs/$r.log" "$here/runs/$r/train.log"
+done
+
+evaluate() {  # RECORDS_NAME ARGS...
+  local name=$1; shift
+  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$name" "$@"
+}
+evaluate oracle --policy oracle
+evaluate random --policy random
+for k in 1 2; do
+  evaluate "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
+done
+for k in 1 2 4 8 16; do
+  evaluate "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
+    --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
+done
+evaluate flow2act_strong --policy flow2act --method "Flow2Act (0.15 m / 45 deg augmentation)" \
+  --checkpoint "$work/runs/flow2act_strong/checkpoint.pt" --nfe 1
+
+"$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
+"$mjbench" tables "$here"/records/* --layout ablation --out "$here/ablation.md"
