@@ -19,17 +19,23 @@ done
 # The three trainings run side by side (one torch thread each); same steps, batch and seed.
 task_flags=()
 for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
-train() {  # RUN CONFIG
+train() {  # RUN CONFIG [SEED (default 0)]
   [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
   "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "policy/configs/$2.json" \
-    --out "$work/runs/$1" --steps "$steps" --seed 0 > "$work/runs/$1.log" 2>&1
+    --out "$work/runs/$1" --steps "$steps" --seed "${3:-0}" > "$work/runs/$1.log" 2>&1
 }
 mkdir -p "$work/runs"
 train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
 wait
+# Training seeds 1 and 2 of Flow2Act and flow matching (four side by side); seed 0 is the run above.
+for s in 1 2; do
+  train "flow2act_seed$s" flow2act_cpu "$s" & train "flowmatch_seed$s" flow2act_cpu_wo_meanflow "$s" &
+done
+wait
+ln -sfn flow2act "$work/runs/flow2act_seed0" && ln -sfn flowmatch "$work/runs/flowmatch_seed0"
 # A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
 steps=4800 train flow2act_4800 flow2act_cpu
-for r in flow2act flowmatch wo_drs flow2act_4800; do
+for r in flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2; do
   mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
   cp "$work/runs/$r.log" "$here/runs/$r/train.log"
 done
@@ -38,15 +44,20 @@ sweep() {  # OUT_NAME ARGS...
   local out=$1; shift
   "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$out" "$@"
 }
-sweep oracle --policy oracle
-sweep random --policy random
-sweep flow2act --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe 1
-for k in 2 4; do  # MeanFlow can also take K steps of its average velocity
-  sweep "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
+# Three training seeds: seed index k evaluates runs/*_seed{k} (the scenes are the same for every k).
+three=(--seeds 3)
+sweep oracle --policy oracle "${three[@]}"
+sweep random --policy random "${three[@]}"
+for k in 1 2 4; do  # MeanFlow can also take K steps of its average velocity
+  name=flow2act; [ "$k" = 1 ] || name=flow2act_nfe$k
+  sweep "$name" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act_seed{seed}/checkpoint.pt" \
+    --nfe "$k" "${three[@]}"
 done
 for k in 1 2 4 8 16; do
-  sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
+  sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
+    --checkpoint "$work/runs/flowmatch_seed{seed}/checkpoint.pt" --nfe "$k" "${three[@]}"
 done
+# One seed: the w/o DRS ablation and the 4800-step diagnostic.
 sweep flow2act_4800 --policy flow2act --method "Flow2Act (4800 steps)" --checkpoint "$work/runs/flow2act_4800/checkpoint.pt" --nfe 1
 sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
 
