@@ -19,31 +19,22 @@ done
 # The three trainings run side by side (one torch thread each); same steps, batch and seed.
 task_flags=()
 for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
-train() {  # RUN CONFIG [SEED (default 0)]
-  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
-  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "policy/configs/$2.json" \
-    --out "$work/runs/$1" --steps "$steps" --seed "${3:-0}" > "$work/runs/$1.log" 2>&1
-}
-mkdir -p "$work/runs"
-train flow2act flow2act_cpu & train flowmatch flow2act_cpu_wo_meanflow & train wo_drs flow2act_cpu_wo_drs &
+source results/experiment.sh
+configs=policy/configs
+train flow2act $configs/flow2act_cpu.json & train flowmatch $configs/flow2act_cpu_wo_meanflow.json &
+train wo_drs $configs/flow2act_cpu_wo_drs.json &
 wait
 # Training seeds 1 and 2 of Flow2Act and flow matching (four side by side); seed 0 is the run above.
 for s in 1 2; do
-  train "flow2act_seed$s" flow2act_cpu "$s" & train "flowmatch_seed$s" flow2act_cpu_wo_meanflow "$s" &
+  train "flow2act_seed$s" $configs/flow2act_cpu.json "$s" &
+  train "flowmatch_seed$s" $configs/flow2act_cpu_wo_meanflow.json "$s" &
 done
 wait
 ln -sfn flow2act "$work/runs/flow2act_seed0" && ln -sfn flowmatch "$work/runs/flowmatch_seed0"
 # A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
-steps=4800 train flow2act_4800 flow2act_cpu
-for r in flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2; do
-  mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
-  cp "$work/runs/$r.log" "$here/runs/$r/train.log"
-done
+steps=4800 train flow2act_4800 $configs/flow2act_cpu.json
+keep_runs flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2
 
-sweep() {  # OUT_NAME ARGS...
-  local out=$1; shift
-  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$out" "$@"
-}
 # Three training seeds: seed index k evaluates runs/*_seed{k} (the scenes are the same for every k).
 three=(--seeds 3)
 sweep oracle --policy oracle "${three[@]}"

@@ -18,33 +18,24 @@ done
 
 task_flags=()
 for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
-fit() {  # RUN CONFIG: 2400 steps of batch 16, seed 0, as results/flow2act_cpu
-  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
-  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "$here/configs/$2.json" \
-    --out "$work/runs/$1" --steps 2400 --seed 0 > "$work/runs/$1.log" 2>&1
-}
-mkdir -p "$work/runs"
-fit flow2act flow2act_cpu_aug & fit flowmatch flow2act_cpu_aug_wo_meanflow & fit flow2act_strong flow2act_cpu_aug_strong &
+source results/experiment.sh
+steps=2400  # batch 16, seed 0, as results/flow2act_cpu
+configs=$here/configs
+train flow2act $configs/flow2act_cpu_aug.json & train flowmatch $configs/flow2act_cpu_aug_wo_meanflow.json &
+train flow2act_strong $configs/flow2act_cpu_aug_strong.json &
 wait
-for r in flow2act flowmatch flow2act_strong; do
-  mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
-  cp "$work/runs/$r.log" "$here/runs/$r/train.log"
-done
+keep_runs flow2act flowmatch flow2act_strong
 
-evaluate() {  # RECORDS_NAME ARGS...
-  local name=$1; shift
-  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$name" "$@"
-}
-evaluate oracle --policy oracle
-evaluate random --policy random
+sweep oracle --policy oracle
+sweep random --policy random
 for k in 1 2; do
-  evaluate "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
+  sweep "flow2act_nfe$k" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act/checkpoint.pt" --nfe "$k"
 done
 for k in 1 2 4 8 16; do
-  evaluate "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
+  sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
     --checkpoint "$work/runs/flowmatch/checkpoint.pt" --nfe "$k"
 done
-evaluate flow2act_strong --policy flow2act --method "Flow2Act (0.15 m / 45 deg augmentation)" \
+sweep flow2act_strong --policy flow2act --method "Flow2Act (0.15 m / 45 deg augmentation)" \
   --checkpoint "$work/runs/flow2act_strong/checkpoint.pt" --nfe 1
 
 "$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"

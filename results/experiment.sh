@@ -1,0 +1,25 @@
+# Shell helpers shared by the experiments' run.sh scripts (sourced, not run). The caller sets
+# mjbench, work (demos and checkpoints), here (the experiment folder), protocol, steps and
+# task_flags (--task T for each task).
+
+# Train RUN with CONFIG (a JSON path) and SEED (default 0) unless RUN already has a checkpoint.
+train() {  # RUN CONFIG [SEED]
+  [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
+  mkdir -p "$work/runs"
+  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "$2" \
+    --out "$work/runs/$1" --steps "$steps" --seed "${3:-0}" > "$work/runs/$1.log" 2>&1
+}
+
+# Keep each run's config, loss curve and terminal log beside the records.
+keep_runs() {  # RUN...
+  for r in "$@"; do
+    mkdir -p "$here/runs/$r" && cp "$work/runs/$r/loss.csv" "$work/runs/$r/config.json" "$here/runs/$r/"
+    cp "$work/runs/$r.log" "$here/runs/$r/train.log"
+  done
+}
+
+# Evaluate on every test episode of the protocol into records/NAME (resumes what is recorded).
+sweep() {  # NAME ARGS...
+  local name=$1; shift
+  "$mjbench" sweep --protocol "$protocol" --workers 2 --out "$here/records/$name" "$@"
+}
