@@ -1,6 +1,14 @@
 # Shell helpers shared by the experiments' run.sh scripts (sourced, not run). The caller sets
-# mjbench, work (demos and checkpoints), here (the experiment folder), protocol, steps and
-# task_flags (--task T for each task).
+# mjbench, work (demos and checkpoints), here (the experiment folder), protocol, steps and tasks.
+
+# 20 front-camera demos per task (the few-shot setting), unless the task has them; sets task_flags.
+demos() {
+  task_flags=()
+  for t in "${tasks[@]}"; do
+    [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
+    task_flags+=(--task "$t")
+  done
+}
 
 # Train RUN with CONFIG (a JSON path) and SEED (default 0) unless RUN already has a checkpoint.
 train() {  # RUN CONFIG [SEED]

@@ -11,15 +11,10 @@ work=${1:-out/flow2act_cpu}
 protocol=$here/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
 steps=2400
-
-for t in "${tasks[@]}"; do
-  [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
-done
+source results/experiment.sh
+demos
 
 # The three trainings run side by side (one torch thread each); same steps, batch and seed.
-task_flags=()
-for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
-source results/experiment.sh
 configs=policy/configs
 train flow2act $configs/flow2act_cpu.json & train flowmatch $configs/flow2act_cpu_wo_meanflow.json &
 train wo_drs $configs/flow2act_cpu_wo_drs.json &

@@ -11,14 +11,8 @@ here=results/flow2act_cpu_aug
 work=${1:-out/flow2act_cpu_aug}
 protocol=results/flow2act_cpu/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
-
-for t in "${tasks[@]}"; do
-  [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
-done
-
-task_flags=()
-for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
 source results/experiment.sh
+demos
 steps=2400  # batch 16, seed 0, as results/flow2act_cpu
 configs=$here/configs
 train flow2act $configs/flow2act_cpu_aug.json & train flowmatch $configs/flow2act_cpu_aug_wo_meanflow.json &
