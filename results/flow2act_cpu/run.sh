@@ -31,17 +31,15 @@ steps=4800 train flow2act_4800 $configs/flow2act_cpu.json
 keep_runs flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2
 
 # Three training seeds: seed index k evaluates runs/*_seed{k} (the scenes are the same for every k).
-three=(--seeds 3)
-sweep oracle --policy oracle "${three[@]}"
-sweep random --policy random "${three[@]}"
+sweep oracle --policy oracle --seeds 3
+sweep random --policy random --seeds 3
 for k in 1 2 4; do  # MeanFlow can also take K steps of its average velocity
-  name=flow2act; [ "$k" = 1 ] || name=flow2act_nfe$k
-  sweep "$name" --policy flow2act --method Flow2Act --checkpoint "$work/runs/flow2act_seed{seed}/checkpoint.pt" \
-    --nfe "$k" "${three[@]}"
+  sweep "flow2act_nfe$k" --policy flow2act --method Flow2Act \
+    --checkpoint "$work/runs/flow2act_seed{seed}/checkpoint.pt" --nfe "$k" --seeds 3
 done
 for k in 1 2 4 8 16; do
   sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
-    --checkpoint "$work/runs/flowmatch_seed{seed}/checkpoint.pt" --nfe "$k" "${three[@]}"
+    --checkpoint "$work/runs/flowmatch_seed{seed}/checkpoint.pt" --nfe "$k" --seeds 3
 done
 # One seed: the w/o DRS ablation and the 4800-step diagnostic.
 sweep flow2act_4800 --policy flow2act --method "Flow2Act (4800 steps)" --checkpoint "$work/runs/flow2act_4800/checkpoint.pt" --nfe 1
