@@ -447,6 +447,37 @@ TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
   }
 }
 
+TEST(Flow2ActTraining, DemoSetReadsTheNamedSplitAndLabelsEverySample) {
+  const ModelConfig model = TinyConfig().model;
+  const DemoSet train = LoadDemoSet(DemoDir(), {"close_jar"}, model);
+  ASSERT_EQ(train.demos, 2);
+  ASSERT_EQ(train.sample_task.size(), train.samples.size());
+  ASSERT_EQ(train.sample_keyframe.size(), train.samples.size());
+  // Keyframe labels count 0, 1, ... within each demo, in the demo's action order.
+  const tasks::Demo first = tasks::ReadDemo(DemoDir() + "/close_jar/train/episode0.h5");
+  for (size_t k = 0; k < first.actions.size(); ++k) {
+    EXPECT_EQ(train.sample_keyframe[k], static_cast<int>(k));
+    EXPECT_EQ(train.sample_task[k], 0);
+    EXPECT_EQ(train.samples[k].action->position, first.actions[k].position);
+  }
+  EXPECT_EQ(train.sample_keyframe[first.actions.size()], 0);  // the second demo starts again
+
+  // A held-out split is read from DIR/TASK/<split>; a missing one names the folder and how to record it.
+  const std::string dir = TempDir("split");
+  fs::create_directories(dir + "/close_jar/test");
+  fs::copy_file(DemoDir() + "/close_jar/train/episode1.h5", dir + "/close_jar/test/episode0.h5");
+  const DemoSet test = LoadDemoSet(dir, {"close_jar"}, model, -1, "test");
+  EXPECT_EQ(test.demos, 1);
+  EXPECT_EQ(test.samples.size(), train.samples.size() - first.actions.size());
+  try {
+    LoadDemoSet(dir, {"close_jar"}, model);
+    ADD_FAILURE() << "read a train split that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/close_jar/train"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--split train"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Flow2ActErrors, ShippedConfigsAreValid) {
   for (const auto& entry : fs::directory_iterator(std::string(MJBENCH_SOURCE_DIR) + "/policy/configs")) {
     if (entry.path().extension() != ".json") continue;

@@ -95,14 +95,15 @@ void CacheBackboneFeatures(DemoSet& set, const ModelConfig& model) {
 }  // namespace
 
 DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& tasks, const ModelConfig& model,
-                    int max_demos) {
+                    int max_demos, const std::string& split) {
   DemoSet set;
   set.tasks = tasks;
-  for (const std::string& task : tasks) {
-    const std::string folder = dir + "/" + task + "/train";
+  for (size_t t = 0; t < tasks.size(); ++t) {
+    const std::string& task = tasks[t];
+    const std::string folder = dir + "/" + task + "/" + split;
     if (!fs::is_directory(folder)) {
       throw std::runtime_error("demos: no folder '" + folder + "' (make them with: mjbench demos --task " + task +
-                               " --out " + dir + ")");
+                               " --split " + split + " --out " + dir + ")");
     }
     std::vector<std::string> files = EpisodeFiles(folder);
     if (files.empty()) throw std::runtime_error("demos: '" + folder + "' holds no episodeN.h5 files");
@@ -121,6 +122,8 @@ DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& task
         }
         s.action = demo.actions[k];
         set.samples.push_back(std::move(s));
+        set.sample_task.push_back(static_cast<int>(t));
+        set.sample_keyframe.push_back(static_cast<int>(k));
       }
     }
   }

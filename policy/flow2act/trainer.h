@@ -22,14 +22,17 @@ struct DemoSet {
   std::vector<RawSample> samples;
   std::vector<std::string> tasks;
   int demos = 0;
+  // Per sample: which of `tasks` it is from and which keyframe of its demo it is (0 = the first action).
+  std::vector<int> sample_task;
+  std::vector<int> sample_keyframe;
   // Frozen-backbone features of every sample ([N, C, 768, S/16, S/16], row = feature_index);
   // undefined for the scratch encoder.
   torch::Tensor features;
 };
-// Reads up to `max_demos` (-1: all) train demos per task; throws std::runtime_error naming a
-// missing folder or an unreadable file.
+// Reads up to `max_demos` (-1: all) demos per task from DIR/TASK/SPLIT (training reads "train"; held-out
+// action errors read "test"); throws std::runtime_error naming a missing folder or an unreadable file.
 DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& tasks, const ModelConfig& model,
-                    int max_demos = -1);
+                    int max_demos = -1, const std::string& split = "train");
 
 // The loss of one batch, and how it splits.
 struct StepLoss {

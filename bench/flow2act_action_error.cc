@@ -1,0 +1,105 @@
+// How far a trained checkpoint's actions are from the expert's, offline, on recorded demos: the
+// diagnostic between "the loss went down" and "the sweep's success rate". Run it on the training
+// demos and on held-out ones (`mjbench demos --split test` records the sweep's test scenes) to tell
+// under-fitting from failing to generalise. Prints figures; asserts nothing.
+//
+//   flow2act_action_error CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
+//
+// Per task and keyframe index: mean position error (cm), the fraction within 1 and 2 cm, mean
+// rotation error (deg), how often the gripper-open and ignore-collisions flags match, and for scale
+// the position error of a blind guess: the mean expert position of that task and keyframe over the
+// same demos (a network that ignores the scene does no better than this). Each
+// action is sampled from the keyframe's observation and the expert's gripper history, the way the
+// flow2act policy samples it in an episode (EMA weights, no augmentation, noise seeded per sample).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "policy/flow2act/backbone.h"
+#include "policy/flow2act/checkpoint.h"
+#include "policy/flow2act/trainer.h"
+
+using namespace mjbench;
+using namespace mjbench::flow2act;
+
+namespace {
+
+struct ErrorSums {
+  int n = 0;
+  double position_cm = 0, rotation_deg = 0;
+  int within_1cm = 0, within_2cm = 0, open_match = 0, ignore_match = 0;
+  std::vector<sim::Vec3> expert_positions;
+  void Add(const planner::KeyframeAction& predicted, bool open, bool ignore, const planner::KeyframeAction& expert) {
+    const double d = 100 * (predicted.position - expert.position).norm();
+    ++n;
+    expert_positions.push_back(expert.position);
+    position_cm += d;
+    within_1cm += d <= 1.0;
+    within_2cm += d <= 2.0;
+    rotation_deg += predicted.orientation.normalized().angularDistance(expert.orientation.normalized()) * 180 / M_PI;
+    open_match += open == expert.gripper_open;
+    ignore_match += ignore == expert.ignore_collisions;
+  }
+  double BlindGuessCm() const {
+    sim::Vec3 mean = sim::Vec3::Zero();
+    for (const sim::Vec3& p : expert_positions) mean += p / static_cast<double>(n);
+    double sum = 0;
+    for (const sim::Vec3& p : expert_positions) sum += 100 * (p - mean).norm();
+    return sum / n;
+  }
+  void Print(const std::string& label) const {
+    std::printf("  %-10s %4d %8.2f %6.0f%% %6.0f%% %8.1f %6.0f%% %6.0f%% %8.2f\n", label.c_str(), n, position_cm / n,
+                100.0 * within_1cm / n, 100.0 * within_2cm / n, rotation_deg / n, 100.0 * open_match / n,
+                100.0 * ignore_match / n, BlindGuessCm());
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 6) {
+    std::fprintf(stderr, "usage: %s CHECKPOINT DEMOS_DIR SPLIT NFE TASK...\n", argv[0]);
+    return 2;
+  }
+  try {
+    torch::set_num_threads(1);
+    const std::string split = argv[3];
+    const int nfe = std::atoi(argv[4]);
+    if (nfe < 1) throw std::invalid_argument(std::string("NFE '") + argv[4] + "'; expected an integer >= 1");
+    const std::vector<std::string> tasks(argv + 5, argv + argc);
+    LoadedCheckpoint loaded = LoadCheckpoint(argv[1]);
+    Flow2ActNet net = loaded.ema;
+    net->eval();
+    const Checkpoint& meta = loaded.meta;
+    const DemoSet demos = LoadDemoSet(argv[2], tasks, meta.config.model, -1, split);
+    const auto backbone = MakeFrozenBackbone(meta.config.model);
+
+    std::map<int, std::map<int, ErrorSums>> by_task_keyframe;
+    for (size_t i = 0; i < demos.samples.size(); ++i) {
+      sim::Rng rng(i);
+      Batch batch = Collate({Featurize(demos.samples[i], meta.config.model, meta.workspace, meta.vocab, {}, rng)});
+      AttachBackboneFeatures(batch, backbone.get());
+      auto generator = at::detail::createCPUGenerator(1000 + i);
+      const auto [actions, logits] = SampleActions(net, batch, nfe, generator);
+      const auto p = torch::sigmoid(logits[0]);
+      const bool open = p[0].item<double>() > 0.5, ignore = p[1].item<double>() > 0.5;
+      const planner::KeyframeAction predicted = ActionFromPrediction(actions[0], open, ignore, meta.workspace);
+      const planner::KeyframeAction& expert = *demos.samples[i].action;
+      by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, open, ignore, expert);
+    }
+    std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE\n", argv[1],
+                meta.config.model.head.c_str(), static_cast<long long>(meta.step), split.c_str(), argv[2], nfe);
+    for (const auto& [t, keyframes] : by_task_keyframe) {
+      std::printf("\n%s\n  %-10s %4s %8s %7s %7s %8s %7s %7s %8s\n", tasks[t].c_str(), "keyframe", "n", "pos cm",
+                  "<=1cm", "<=2cm", "rot deg", "open", "ignore", "blind cm");
+      for (const auto& [k, sums] : keyframes) sums.Print(std::to_string(k));
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flow2act_action_error: %s\n", e.what());
+    return 1;
+  }
+}
