@@ -10,11 +10,12 @@ demos() {
   done
 }
 
-# Train RUN with CONFIG (a JSON path) and SEED (default 0) unless RUN already has a checkpoint.
+# Train RUN with CONFIG (a JSON path) and SEED (default 0) unless RUN already has a checkpoint, on
+# the demos in $train_demos (default $work/demos).
 train() {  # RUN CONFIG [SEED]
   [ -f "$work/runs/$1/checkpoint.pt" ] && return 0
   mkdir -p "$work/runs"
-  "$mjbench" train "${task_flags[@]}" --demos "$work/demos" --config "$2" \
+  "$mjbench" train "${task_flags[@]}" --demos "${train_demos:-$work/demos}" --config "$2" \
     --out "$work/runs/$1" --steps "$steps" --seed "${3:-0}" > "$work/runs/$1.log" 2>&1
 }
 
