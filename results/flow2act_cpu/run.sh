@@ -28,9 +28,13 @@ wait
 ln -sfn flow2act "$work/runs/flow2act_seed0" && ln -sfn flowmatch "$work/runs/flowmatch_seed0"
 # A diagnostic beyond the equal-budget comparison: Flow2Act with twice the steps, trained alone.
 steps=4800 train flow2act_4800 $configs/flow2act_cpu.json
-# A second Table V ablation, added later (trained beside one sweep): w/o SSD, attention fusion.
+# A second Table V ablation, added later: w/o SSD (attention fusion), seeds 0-2.
 train wo_ssd $configs/flow2act_cpu_wo_ssd.json
-keep_runs flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2 wo_ssd
+train wo_ssd_seed1 $configs/flow2act_cpu_wo_ssd.json 1 & train wo_ssd_seed2 $configs/flow2act_cpu_wo_ssd.json 2 &
+wait
+ln -sfn wo_ssd "$work/runs/wo_ssd_seed0"
+keep_runs flow2act flowmatch wo_drs flow2act_4800 flow2act_seed1 flowmatch_seed1 flow2act_seed2 flowmatch_seed2 \
+  wo_ssd wo_ssd_seed1 wo_ssd_seed2
 
 # Three training seeds: seed index k evaluates runs/*_seed{k} (the scenes are the same for every k).
 sweep oracle --policy oracle --seeds 3
@@ -43,10 +47,11 @@ for k in 1 2 4 8 16; do
   sweep "flowmatch_nfe$k" --policy flowmatch --method "Flow matching" \
     --checkpoint "$work/runs/flowmatch_seed{seed}/checkpoint.pt" --nfe "$k" --seeds 3
 done
-# One seed: the w/o DRS and w/o SSD ablations and the 4800-step diagnostic.
+sweep flow2act_wo_ssd --policy flow2act --method "Flow2Act w/o SSD" \
+  --checkpoint "$work/runs/wo_ssd_seed{seed}/checkpoint.pt" --nfe 1 --seeds 3
+# One seed: the w/o DRS ablation and the 4800-step diagnostic.
 sweep flow2act_4800 --policy flow2act --method "Flow2Act (4800 steps)" --checkpoint "$work/runs/flow2act_4800/checkpoint.pt" --nfe 1
 sweep flow2act_wo_drs --policy flow2act --method "Flow2Act w/o DRS" --checkpoint "$work/runs/wo_drs/checkpoint.pt" --nfe 1
-sweep flow2act_wo_ssd --policy flow2act --method "Flow2Act w/o SSD" --checkpoint "$work/runs/wo_ssd/checkpoint.pt" --nfe 1
 
 "$mjbench" tables "$here"/records/* --out "$here/tables.md" --plots "$here/plots"
 "$mjbench" tables "$here"/records/* --layout ablation --out "$here/ablation.md"
