@@ -32,7 +32,7 @@ struct ErrorSums {
   double position_cm = 0, rotation_deg = 0;
   int within_1cm = 0, within_2cm = 0, open_match = 0, ignore_match = 0;
   std::vector<sim::Vec3> expert_positions;
-  void Add(const planner::KeyframeAction& predicted, bool open, bool ignore, const planner::KeyframeAction& expert) {
+  void Add(const planner::KeyframeAction& predicted, const planner::KeyframeAction& expert) {
     const double d = 100 * (predicted.position - expert.position).norm();
     ++n;
     expert_positions.push_back(expert.position);
@@ -40,8 +40,8 @@ struct ErrorSums {
     within_1cm += d <= 1.0;
     within_2cm += d <= 2.0;
     rotation_deg += predicted.orientation.normalized().angularDistance(expert.orientation.normalized()) * 180 / M_PI;
-    open_match += open == expert.gripper_open;
-    ignore_match += ignore == expert.ignore_collisions;
+    open_match += predicted.gripper_open == expert.gripper_open;
+    ignore_match += predicted.ignore_collisions == expert.ignore_collisions;
   }
   double BlindGuessCm() const {
     sim::Vec3 mean = sim::Vec3::Zero();
@@ -79,16 +79,8 @@ int main(int argc, char** argv) {
 
     std::map<int, std::map<int, ErrorSums>> by_task_keyframe;
     for (size_t i = 0; i < demos.samples.size(); ++i) {
-      sim::Rng rng(i);
-      Batch batch = Collate({Featurize(demos.samples[i], meta.config.model, meta.workspace, meta.vocab, {}, rng)});
-      AttachBackboneFeatures(batch, backbone.get());
-      auto generator = at::detail::createCPUGenerator(1000 + i);
-      const auto [actions, logits] = SampleActions(net, batch, nfe, generator);
-      const auto p = torch::sigmoid(logits[0]);
-      const bool open = p[0].item<double>() > 0.5, ignore = p[1].item<double>() > 0.5;
-      const planner::KeyframeAction predicted = ActionFromPrediction(actions[0], open, ignore, meta.workspace);
-      const planner::KeyframeAction& expert = *demos.samples[i].action;
-      by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, open, ignore, expert);
+      const planner::KeyframeAction predicted = PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
+      by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, *demos.samples[i].action);
     }
     std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE\n", argv[1],
                 meta.config.model.head.c_str(), static_cast<long long>(meta.step), split.c_str(), argv[2], nfe);

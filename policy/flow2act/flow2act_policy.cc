@@ -71,13 +71,7 @@ class Flow2ActPolicy : public policy::Policy {
     poses_.push_back(PoseOf(observation.low_dim));
     const RawSample raw = SampleFromObservation(observation, meta_.config.model, poses_, instructions_);
     const uint64_t seed = sim::SplitMix64(episode_seed_ + static_cast<uint64_t>(step_++));
-    sim::Rng rng(seed);
-    Batch batch = Collate({Featurize(raw, meta_.config.model, meta_.workspace, meta_.vocab, {}, rng)});
-    AttachBackboneFeatures(batch, backbone_.get());
-    auto generator = at::detail::createCPUGenerator(seed);
-    const auto [actions, logits] = SampleActions(net_, batch, nfe_, generator);
-    const auto p = torch::sigmoid(logits[0]);
-    return ActionFromPrediction(actions[0], p[0].item<double>() > 0.5, p[1].item<double>() > 0.5, meta_.workspace);
+    return PredictAction(net_, meta_, backbone_.get(), raw, nfe_, seed, seed);
   }
 
  private:

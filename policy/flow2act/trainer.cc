@@ -170,6 +170,17 @@ std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const 
   return {actions, logits};
 }
 
+planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta, FrozenBackbone* backbone,
+                                      const RawSample& sample, int nfe, uint64_t feature_seed, uint64_t noise_seed) {
+  sim::Rng rng(feature_seed);
+  Batch batch = Collate({Featurize(sample, meta.config.model, meta.workspace, meta.vocab, {}, rng)});
+  AttachBackboneFeatures(batch, backbone);
+  auto generator = at::detail::createCPUGenerator(noise_seed);
+  const auto [actions, logits] = SampleActions(model, batch, nfe, generator);
+  const auto p = torch::sigmoid(logits[0]);
+  return ActionFromPrediction(actions[0], p[0].item<double>() > 0.5, p[1].item<double>() > 0.5, meta.workspace);
+}
+
 Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions,
                       int64_t total_steps) {
   Checkpoint meta;

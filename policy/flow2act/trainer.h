@@ -53,6 +53,14 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
 std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const Batch& batch, int nfe,
                                                       at::Generator& generator);
 
+class FrozenBackbone;
+// The keyframe action the network takes for one sample, the way the flow2act policy acts: features
+// without augmentation (their point subset drawn with feature_seed), the frozen backbone's features
+// when there is one (null for the scratch encoder), `nfe` evaluations from noise drawn with
+// noise_seed, and the gripper-open and ignore-collisions flags at probability 0.5.
+planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta, FrozenBackbone* backbone,
+                                      const RawSample& sample, int nfe, uint64_t feature_seed, uint64_t noise_seed);
+
 struct TrainOptions {
   std::string out_dir;
   int64_t steps = -1;   // overrides train.steps (the schedule's length)
