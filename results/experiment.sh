@@ -1,11 +1,14 @@
 # Shell helpers shared by the experiments' run.sh scripts (sourced, not run). The caller sets
 # mjbench, work (demos and checkpoints), here (the experiment folder), protocol, steps and tasks.
 
-# 20 front-camera demos per task (the few-shot setting), unless the task has them; sets task_flags.
-demos() {
+# Front-camera demos per task in $work/demos, unless the task has them: 20 of the train split (the
+# few-shot setting) by default, or SPLIT and EPISODES; sets task_flags.
+demos() {  # [SPLIT EPISODES]
+  local split=${1:-train} episodes=${2:-20}
   task_flags=()
   for t in "${tasks[@]}"; do
-    [ -d "$work/demos/$t/train" ] || "$mjbench" demos --task "$t" --episodes 20 --cameras front --out "$work/demos"
+    [ -d "$work/demos/$t/$split" ] ||
+      "$mjbench" demos --task "$t" --episodes "$episodes" --split "$split" --cameras front --out "$work/demos"
     task_flags+=(--task "$t")
   done
 }

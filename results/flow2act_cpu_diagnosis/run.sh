@@ -19,15 +19,11 @@ tasks=(open_drawer turn_tap slide_block_to_color_target)
 source results/experiment.sh
 
 # The test episodes' scenes as expert demos: split test, base seed 0, all variations, as the sweeps.
-for t in "${tasks[@]}"; do
-  [ -d "$work/demos/$t/test" ] || "$mjbench" demos --task "$t" --episodes 25 --split test --cameras front --out "$work/demos"
-done
+demos test 25
 
 # Plain squared error (the paper's Algorithm 1) instead of the adaptive weight: flow2act_cpu's
 # training demos, budget and seeds, the three side by side.
 train_demos=$cpu_work/demos
-task_flags=()
-for t in "${tasks[@]}"; do task_flags+=(--task "$t"); done
 steps=2400
 for s in 0 1 2; do train "mse_seed$s" $here/configs/flow2act_cpu_mse.json "$s" & done
 wait
