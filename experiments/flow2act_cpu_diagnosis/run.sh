@@ -1,22 +1,22 @@
 #!/usr/bin/env bash
-# Why one-step Flow2Act fails slide_block_to_color_target (results/flow2act_cpu_diagnosis/README.md):
+# Why one-step Flow2Act fails slide_block_to_color_target (experiments/flow2act_cpu_diagnosis/README.md):
 # offline action errors of the flow2act_cpu checkpoints on their training demos and on the test
 # scenes' expert demos, and the plain squared-error MeanFlow loss (three seeds, swept). Run from the
-# repository root after scripts/setup.sh and results/flow2act_cpu/run.sh; every stage skips what
+# repository root after scripts/setup.sh and experiments/flow2act_cpu/run.sh; every stage skips what
 # exists, and the sweep resumes from its records.
-#   results/flow2act_cpu_diagnosis/run.sh [CPU_WORK_DIR] [WORK_DIR]
-#     CPU_WORK_DIR: results/flow2act_cpu's demos and checkpoints (default out/flow2act_cpu)
+#   experiments/flow2act_cpu_diagnosis/run.sh [CPU_WORK_DIR] [WORK_DIR]
+#     CPU_WORK_DIR: experiments/flow2act_cpu's demos and checkpoints (default out/flow2act_cpu)
 #     WORK_DIR: this experiment's test demos and checkpoints (default out/flow2act_cpu_diagnosis)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mjbench=build/cli/mjbench
-errors=build/bench/flow2act_action_error
-here=results/flow2act_cpu_diagnosis
+errors=build/tools/flow2act_action_error
+here=experiments/flow2act_cpu_diagnosis
 cpu_work=${1:-out/flow2act_cpu}
 work=${2:-out/flow2act_cpu_diagnosis}
-protocol=results/flow2act_cpu/few_shot_3.json
+protocol=experiments/flow2act_cpu/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
-source results/experiment.sh
+source experiments/experiment.sh
 
 # The test episodes' scenes as expert demos: split test, base seed 0, all variations, as the sweeps.
 demos test 25

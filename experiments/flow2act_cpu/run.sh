@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
-# The CPU-scale Flow2Act experiment (results/flow2act_cpu/README.md): demos -> three trainings ->
+# The CPU-scale Flow2Act experiment (experiments/flow2act_cpu/README.md): demos -> three trainings ->
 # sweeps -> tables and plots. Run from the repository root after scripts/setup.sh. Each stage skips
 # what exists (sweeps resume from their records), so an interrupted run continues.
-#   results/flow2act_cpu/run.sh [WORK_DIR]     (demos and checkpoints go to WORK_DIR, default out/flow2act_cpu)
+#   experiments/flow2act_cpu/run.sh [WORK_DIR]     (demos and checkpoints go to WORK_DIR, default out/flow2act_cpu)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mjbench=build/cli/mjbench
-here=results/flow2act_cpu
+here=experiments/flow2act_cpu
 work=${1:-out/flow2act_cpu}
 protocol=$here/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
 steps=2400
-source results/experiment.sh
+source experiments/experiment.sh
 demos
 
 # The three trainings run side by side (one torch thread each); same steps, batch and seed.

@@ -1,19 +1,19 @@
 #!/usr/bin/env bash
 # The CPU-scale Flow2Act experiment with stronger rigid-motion augmentation
-# (results/flow2act_cpu_aug/README.md): the same demos, protocol, budget and seed as
-# results/flow2act_cpu, the configs in ./configs. Run from the repository root after
+# (experiments/flow2act_cpu_aug/README.md): the same demos, protocol, budget and seed as
+# experiments/flow2act_cpu, the configs in ./configs. Run from the repository root after
 # scripts/setup.sh; every stage skips what exists, and sweeps resume from their records.
-#   results/flow2act_cpu_aug/run.sh [WORK_DIR]   (demos and checkpoints, default out/flow2act_cpu_aug)
+#   experiments/flow2act_cpu_aug/run.sh [WORK_DIR]   (demos and checkpoints, default out/flow2act_cpu_aug)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mjbench=build/cli/mjbench
-here=results/flow2act_cpu_aug
+here=experiments/flow2act_cpu_aug
 work=${1:-out/flow2act_cpu_aug}
-protocol=results/flow2act_cpu/few_shot_3.json
+protocol=experiments/flow2act_cpu/few_shot_3.json
 tasks=(open_drawer turn_tap slide_block_to_color_target)
-source results/experiment.sh
+source experiments/experiment.sh
 demos
-steps=2400  # batch 16, seed 0, as results/flow2act_cpu
+steps=2400  # batch 16, seed 0, as experiments/flow2act_cpu
 configs=$here/configs
 train flow2act $configs/flow2act_cpu_aug.json & train flowmatch $configs/flow2act_cpu_aug_wo_meanflow.json &
 train flow2act_strong $configs/flow2act_cpu_aug_strong.json &

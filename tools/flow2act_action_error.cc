@@ -79,7 +79,8 @@ int main(int argc, char** argv) {
 
     std::map<int, std::map<int, ErrorSums>> by_task_keyframe;
     for (size_t i = 0; i < demos.samples.size(); ++i) {
-      const planner::KeyframeAction predicted = PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
+      const planner::KeyframeAction predicted =
+          PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
       by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, *demos.samples[i].action);
     }
     std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE\n", argv[1],
