@@ -1,7 +1,7 @@
 # planner library: IK, collision checking (FCL), motion planning (OMPL), execution.
 #
-# Debian's ompl.pc injects -std=c++11 and names Boost libraries that are not installed
-# (platform.md), so OMPL is found by hand; FCL's CMake package is fine.
+# Debian 12's ompl.pc injects -std=c++11 and names Boost libraries that are not installed, so
+# OMPL is found by hand; FCL's CMake package is fine.
 find_library(OMPL_LIBRARY NAMES ompl REQUIRED)
 find_path(OMPL_INCLUDE_DIR ompl/base/SpaceInformation.h PATH_SUFFIXES ompl-1.5 REQUIRED)
 find_package(fcl 0.7 REQUIRED)

@@ -43,7 +43,8 @@ KeyframeAction KeyframeAction::FromVector(std::span<const double> v) {
   static const char* names[kVectorSize] = {"x", "y", "z", "qx", "qy", "qz", "qw", "gripper_open", "ignore_collisions"};
   for (size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
-      throw InvalidActionError("action value " + std::string(names[i]) + " is " + Num(v[i]) + "; expected a finite number");
+      throw InvalidActionError("action value " + std::string(names[i]) + " is " + Num(v[i]) +
+                               "; expected a finite number");
     }
   }
   KeyframeAction a;
@@ -75,7 +76,8 @@ std::array<double, KeyframeAction::kVectorSize> KeyframeAction::ToVector() const
 }
 
 std::string ValidateAction(const KeyframeAction& a, const sim::Bounds& bounds) {
-  if (!a.position.allFinite()) return "target position " + Vec(a.position) + " is not finite; expected three finite numbers";
+  if (!a.position.allFinite())
+    return "target position " + Vec(a.position) + " is not finite; expected three finite numbers";
   if (!a.orientation.coeffs().allFinite()) {
     return "target quaternion " + QuatText(a.orientation) + " is not finite; expected a unit quaternion";
   }
@@ -153,7 +155,8 @@ ActionResult ActionExecutor::Execute(sim::Simulation& sim, const KeyframeAction&
 
   // 1. Validate.
   KeyframeAction a = action;
-  if (std::string why = ValidateAction(a, options_.bounds); !why.empty()) return fail(ActionStatus::kInvalidAction, why);
+  if (std::string why = ValidateAction(a, options_.bounds); !why.empty())
+    return fail(ActionStatus::kInvalidAction, why);
   a.orientation.normalize();
   const sim::Pose target{a.position, a.orientation};
   const Eigen::VectorXd q0 = sim.ArmPositions();
@@ -201,7 +204,8 @@ ActionResult ActionExecutor::Execute(sim::Simulation& sim, const KeyframeAction&
     // MuJoCo's soft joint limits let a servo pressing on a limit end slightly past it; OMPL
     // rejects such a start, so plan from the nearest configuration within the limits.
     const Eigen::VectorXd start = q0.cwiseMax(ik_.lower()).cwiseMin(ik_.upper());
-    const PlanResult plan = PlanJointPath(checker_, ik_.lower(), ik_.upper(), start, ik.q, options_.planning, plan_seed);
+    const PlanResult plan =
+        PlanJointPath(checker_, ik_.lower(), ik_.upper(), start, ik.q, options_.planning, plan_seed);
     r.collision_checks = plan.collision_checks;
     if (plan.ok()) {
       r.path = plan.path;

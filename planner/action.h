@@ -1,5 +1,6 @@
-// RLBench's keyframe action (MoveArmThenGripper(EndEffectorPoseViaPlanning, Discrete), rlbench.md
-// 5.3) on a Simulation: validate -> IK -> plan -> execute with the servos -> gripper.
+// RLBench's keyframe action (MoveArmThenGripper(EndEffectorPoseViaPlanning, Discrete), in
+// rlbench/action_modes/ of RLBench's repository) on a Simulation: validate -> IK -> plan ->
+// execute with the servos -> gripper.
 //
 //   planner::ActionExecutor executor(scene);
 //   planner::ActionResult r = executor.Execute(sim, planner::KeyframeAction::FromVector(v));
@@ -70,16 +71,16 @@ enum class ActionStatus {
 const char* ActionStatusName(ActionStatus status);
 
 struct ActionOptions {
-  uint64_t seed = 0;             // IK restarts and planning draw from it (e.g. episode seed + step)
+  uint64_t seed = 0;  // IK restarts and planning draw from it (e.g. episode seed + step)
   sim::Bounds bounds = sim::ActionBounds();
   IkOptions ik;
   CollisionOptions collision;
   PlanningOptions planning;
   TrackingOptions tracking;
-  sim::GripperOptions gripper;   // its steps_per_tick follows tracking.control_interval_steps
-  double max_velocity = 1.0;     // rad/s cap on every joint (PyRep's Panda), with the URDF limits
-  double max_acceleration = 4.0; // rad/s^2 (PyRep's Panda)
-  int linear_steps = 50;         // steps of the straight tool path (PyRep)
+  sim::GripperOptions gripper;    // its steps_per_tick follows tracking.control_interval_steps
+  double max_velocity = 1.0;      // rad/s cap on every joint (PyRep's Panda), with the URDF limits
+  double max_acceleration = 4.0;  // rad/s^2 (PyRep's Panda)
+  int linear_steps = 50;          // steps of the straight tool path (PyRep)
   // World bodies that are not obstacles for planning (e.g. the object about to be grasped).
   std::vector<int> ignored_bodies;
   bool ignore_start_contacts = true;  // see planner/collision.h
@@ -90,15 +91,15 @@ struct ActionOptions {
 struct ActionResult {
   ActionStatus status = ActionStatus::kOk;
   std::string message;
-  double ik_seconds = 0.0;        // wall clock
-  double planning_seconds = 0.0;  // wall clock
-  double sim_seconds = 0.0;       // simulated time the action took (arm and gripper)
+  double ik_seconds = 0.0;                                           // wall clock
+  double planning_seconds = 0.0;                                     // wall clock
+  double sim_seconds = 0.0;                                          // simulated time the action took (arm and gripper)
   double position_error = std::numeric_limits<double>::quiet_NaN();  // reached tool pose vs target (m)
   double orientation_error_deg = std::numeric_limits<double>::quiet_NaN();
-  bool stopped_early = false;     // the callback ended the action
-  bool straight_path = false;     // executed the linear tool path (or its joint fallback)
-  bool collisions_ignored = false;  // asked for, or the retry_ignoring_collisions fallback
-  uint64_t collision_checks = 0;  // configurations the planner checked
+  bool stopped_early = false;         // the callback ended the action
+  bool straight_path = false;         // executed the linear tool path (or its joint fallback)
+  bool collisions_ignored = false;    // asked for, or the retry_ignoring_collisions fallback
+  uint64_t collision_checks = 0;      // configurations the planner checked
   std::vector<Eigen::VectorXd> path;  // joint waypoints executed
   bool ok() const { return status == ActionStatus::kOk; }
 };

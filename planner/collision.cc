@@ -4,7 +4,6 @@
 #include <set>
 #include <stdexcept>
 
-#include <Eigen/Geometry>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -15,6 +14,7 @@
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
+#include <Eigen/Geometry>
 
 #include "planner/scratch.h"
 #include "sim/mujoco_guard.h"
@@ -116,20 +116,21 @@ struct FclCollisionChecker::Impl {
     int body = -1;            // MuJoCo body carrying it (the hand for attached geoms)
     Eigen::Isometry3d local;  // pose in that body's frame
     std::string name;
-    int link = -1;            // index of its link's group (robot shapes), -1 for grasped geoms
+    int link = -1;  // index of its link's group (robot shapes), -1 for grasped geoms
     bool checks_world = true;
   };
   struct World {
     int geom = -1;
     int body = -1;
-    GeometryPtr geometry;     // padded
-    GeometryPtr exact;        // unpadded, for when the body is grasped
+    GeometryPtr geometry;  // padded
+    GeometryPtr exact;     // unpadded, for when the body is grasped
     std::unique_ptr<fcl::CollisionObjectd> object;
     std::string name;
-    bool infinite = false;     // a plane: a half-space below it
+    bool infinite = false;                              // a plane: a half-space below it
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // plane normal and offset (world frame)
     double offset = 0.0;
     bool enabled = true;
+    Eigen::Vector3d size = Eigen::Vector3d::Zero();  // the model's geom size the shapes were built with
   };
   // Shapes sharing a link (or all grasped geoms), with their common bounding box.
   struct Group {
@@ -138,8 +139,8 @@ struct FclCollisionChecker::Impl {
     bool checks_world = true;
   };
   struct LinkPair {
-    int a = -1, b = -1;           // groups
-    std::vector<int> pairs;       // indices into self_pairs
+    int a = -1, b = -1;      // groups
+    std::vector<int> pairs;  // indices into self_pairs
   };
 
   // Forward kinematics of the robot's bodies only (mj_kinematics does every body and geom).
@@ -165,7 +166,7 @@ struct FclCollisionChecker::Impl {
   std::vector<Moving> robot;     // robot shapes (fixed set)
   std::vector<Moving> attached;  // grasped geoms, rebuilt per query
   std::vector<World> world;
-  std::vector<Group> groups;     // one per link with shapes, then the grasped geoms
+  std::vector<Group> groups;                    // one per link with shapes, then the grasped geoms
   std::vector<std::pair<int, int>> self_pairs;  // indices into robot
   std::vector<LinkPair> link_pairs;
   std::vector<uint8_t> self_disabled;   // per self pair: touching at the start
@@ -174,12 +175,13 @@ struct FclCollisionChecker::Impl {
   std::vector<FkBody> fk;                 // robot bodies, parents first
   std::vector<Eigen::Vector3d> body_pos;  // per body id: world frame of the last placement
   std::vector<Eigen::Quaterniond> body_quat;
-  Eigen::VectorXd reach;                  // per arm joint: farthest moving point from its axis
-  std::vector<int> arm_joint_body;        // per arm joint: the body it moves
+  Eigen::VectorXd reach;            // per arm joint: farthest moving point from its axis
+  std::vector<int> arm_joint_body;  // per arm joint: the body it moves
 
   fcl::CollisionRequestd request;
   fcl::CollisionResultd result;
   bool world_set = false;
+  uint64_t synced_revision = ~0ull;
 
   Impl(const sim::Scene& s, CollisionOptions o) : scene(s), m(s.model()), options(o), scratch(s.model()) {
     data = scratch.data();
@@ -228,7 +230,8 @@ struct FclCollisionChecker::Impl {
       s.geometry = geometry;
       s.object = std::make_unique<fcl::CollisionObjectd>(geometry);
       s.body = mj_name2id(m, mjOBJ_BODY, shape.link.c_str());
-      if (s.body < 0) throw std::runtime_error("collision shape names link '" + shape.link + "', not a body of the model");
+      if (s.body < 0)
+        throw std::runtime_error("collision shape names link '" + shape.link + "', not a body of the model");
       s.local = Eigen::Isometry3d::Identity();
       s.local.linear() = shape.quat.normalized().toRotationMatrix();
       s.local.translation() = shape.pos;
@@ -340,7 +343,8 @@ struct FclCollisionChecker::Impl {
     for (size_t i = 0; i < r.arm_joints.size(); ++i) {
       const int joint = r.arm_joints[i];
       const int jbody = arm_joint_body[i];
-      const double anchor = Eigen::Vector3d(m->jnt_pos[3 * joint], m->jnt_pos[3 * joint + 1], m->jnt_pos[3 * joint + 2]).norm();
+      const double anchor =
+          Eigen::Vector3d(m->jnt_pos[3 * joint], m->jnt_pos[3 * joint + 1], m->jnt_pos[3 * joint + 2]).norm();
       double best = 0.0;
       for (size_t k = 0; k < moving_count(); ++k) {
         const Moving& s = MovingAt(k);
@@ -403,7 +407,8 @@ struct FclCollisionChecker::Impl {
     }
     for (int g = 0; g < m->ngeom; ++g) {
       if (robot_bodies.count(m->geom_bodyid[g]) != 0) continue;
-      const bool touches = (m->geom_contype[g] & robot_conaffinity) != 0 || (m->geom_conaffinity[g] & robot_contype) != 0;
+      const bool touches =
+          (m->geom_contype[g] & robot_conaffinity) != 0 || (m->geom_conaffinity[g] & robot_contype) != 0;
       if (!touches) continue;
       GeometryPtr geometry = ModelGeometry(m, g, options.padding);
       if (!geometry) continue;
@@ -415,7 +420,20 @@ struct FclCollisionChecker::Impl {
       w.object = std::make_unique<fcl::CollisionObjectd>(geometry);
       w.name = GeomName(m, g);
       w.infinite = m->geom_type[g] == mjGEOM_PLANE;
+      w.size = Eigen::Vector3d(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
       world.push_back(std::move(w));
+    }
+  }
+
+  // Rebuilds the shapes of world geoms whose size differs from what they were built with.
+  void ResizeWorld() {
+    for (World& w : world) {
+      const Eigen::Vector3d size(m->geom_size[3 * w.geom], m->geom_size[3 * w.geom + 1], m->geom_size[3 * w.geom + 2]);
+      if (size == w.size) continue;
+      w.geometry = ModelGeometry(m, w.geom, options.padding);
+      w.exact = options.padding > 0 ? ModelGeometry(m, w.geom, 0.0) : w.geometry;
+      w.object = std::make_unique<fcl::CollisionObjectd>(w.geometry);
+      w.size = size;
     }
   }
 
@@ -514,9 +532,13 @@ void FclCollisionChecker::SetWorld(const mjData* state, const CollisionQuery& qu
   // own frames lag its qpos by one step.
   mju_copy(s.data->qpos, state->qpos, m->nq);
   mjData* d = s.data;
-  // Static bodies may have moved in the scene's model since the copy was made (a task base is
-  // placed per episode): bring their poses over.
-  s.scratch.SyncPlacement(m);
+  // The scene's per-episode edits (a task base placed, a static body moved, a geom resized) since
+  // the last query: bring them over.
+  if (s.synced_revision != s.scene.revision()) {
+    s.scratch.SyncEdits(m);
+    s.ResizeWorld();
+    s.synced_revision = s.scene.revision();
+  }
   const mjModel* km = s.scratch.model();
   sim::RunGuarded([km, d] { mj_kinematics(km, d); });
   for (int b = 0; b < m->nbody; ++b) {

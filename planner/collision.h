@@ -5,8 +5,9 @@
 // conaffinity rule against the robot's collision geoms) and is not on a robot link; boxes,
 // spheres, capsules, cylinders, ellipsoids, planes (as half-spaces) and meshes (as BVHs of the
 // compiled mesh). World geoms stay where the state given to SetWorld() has them: shapes and sizes
-// are read when the checker is built, placements (qpos, and body / geom poses in the model, which
-// tasks write for static bodies) at every SetWorld().
+// are read when the checker is built, placements (qpos) at every SetWorld(), and the scene's
+// per-episode edits (static body poses, geom sizes: sim::Scene's edit API) whenever its revision
+// changed since the last SetWorld().
 //
 // Robot: the collision shapes of ImportedRobot, placed by forward kinematics (mj_kinematics on a
 // private mjData). Links that no arm joint moves (the base) are not checked against the world.
@@ -32,8 +33,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <mujoco/mujoco.h>
+#include <Eigen/Core>
 
 #include "sim/scene.h"
 
@@ -46,7 +47,9 @@ class CollisionChecker {
   virtual int dof() const = 0;
   // True when the arm configuration q (dof() values) is free of collisions.
   virtual bool IsCollisionFree(std::span<const double> q) = 0;
-  bool IsCollisionFree(const Eigen::VectorXd& q) { return IsCollisionFree(std::span<const double>(q.data(), q.size())); }
+  bool IsCollisionFree(const Eigen::VectorXd& q) {
+    return IsCollisionFree(std::span<const double>(q.data(), q.size()));
+  }
   // "link vs geom" for the first collision found at q; empty when q is free.
   virtual std::string DescribeCollision(const Eigen::VectorXd& q) = 0;
   // An upper bound on how far any point of the robot (or of a grasped body) travels along the
@@ -60,9 +63,9 @@ class CollisionChecker {
 };
 
 struct CollisionQuery {
-  std::vector<int> ignored_bodies;   // world bodies that are not obstacles (e.g. the object to grasp)
-  std::vector<int> attached_bodies;  // bodies moving rigidly with the hand (grasped)
-  bool ignore_start_contacts = true; // see the file comment
+  std::vector<int> ignored_bodies;    // world bodies that are not obstacles (e.g. the object to grasp)
+  std::vector<int> attached_bodies;   // bodies moving rigidly with the hand (grasped)
+  bool ignore_start_contacts = true;  // see the file comment
 };
 
 struct CollisionOptions {

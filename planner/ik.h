@@ -10,8 +10,8 @@
 #include <functional>
 #include <vector>
 
-#include <Eigen/Core>
 #include <mujoco/mujoco.h>
+#include <Eigen/Core>
 
 #include "planner/scratch.h"
 #include "sim/simulation.h"
@@ -19,26 +19,26 @@
 namespace mjbench::planner {
 
 struct IkOptions {
-  double position_tolerance = 1e-3;       // metres
+  double position_tolerance = 1e-3;  // metres
   double orientation_tolerance_deg = 1.0;
-  int max_iterations = 100;               // per seed
-  int stall_iterations = 15;              // a seed is dropped after this many without progress
-  int restarts = 40;                      // random seeds tried after the current configuration
+  int max_iterations = 100;   // per seed
+  int stall_iterations = 15;  // a seed is dropped after this many without progress
+  int restarts = 40;          // random seeds tried after the current configuration
   // When the solve from the current configuration fails, restarts go on until this many distinct
   // solutions were found (or the restarts run out) and the nearest is returned.
   int wanted_solutions = 3;
-  double damping = 0.02;                  // DLS damping (lambda, in the units of the error)
-  double max_step = 0.4;                  // largest joint step per iteration (rad, Euclidean norm)
+  double damping = 0.02;  // DLS damping (lambda, in the units of the error)
+  double max_step = 0.4;  // largest joint step per iteration (rad, Euclidean norm)
 };
 
 struct IkResult {
   bool converged = false;
-  Eigen::VectorXd q;                        // nearest solution; the best attempt when none converged
-  std::vector<Eigen::VectorXd> solutions;   // distinct accepted solutions, nearest the current first
-  double position_error = 0.0;              // of q
+  Eigen::VectorXd q;                       // nearest solution; the best attempt when none converged
+  std::vector<Eigen::VectorXd> solutions;  // distinct accepted solutions, nearest the current first
+  double position_error = 0.0;             // of q
   double orientation_error_deg = 0.0;
   int seeds_tried = 0;
-  int rejected = 0;                         // converged solutions the acceptance test refused
+  int rejected = 0;  // converged solutions the acceptance test refused
 };
 
 // Extra acceptance test for a converged solution (for example: collision-free).

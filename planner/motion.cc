@@ -5,10 +5,10 @@
 #include <cmath>
 #include <memory>
 
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/base/MotionValidator.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/datastructures/NearestNeighborsLinear.h>
@@ -73,7 +73,11 @@ int EdgeChecks(const CollisionChecker& checker, const Eigen::VectorXd& a, const 
 class CheckerMotionValidator : public ob::MotionValidator {
  public:
   CheckerMotionValidator(const ob::SpaceInformationPtr& si, CollisionChecker* checker, double step)
-      : ob::MotionValidator(si), checker_(checker), step_(step), a_(checker->dof()), b_(checker->dof()),
+      : ob::MotionValidator(si),
+        checker_(checker),
+        step_(step),
+        a_(checker->dof()),
+        b_(checker->dof()),
         q_(checker->dof()) {}
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
@@ -166,7 +170,8 @@ std::vector<Eigen::VectorXd> ShortcutPath(CollisionChecker& checker, std::vector
     double t1 = rng.Uniform(0.0, total), t2 = rng.Uniform(0.0, total);
     if (t1 > t2) std::swap(t1, t2);
     auto segment_of = [&](double t) {
-      const size_t k = static_cast<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), t) - cumulative.begin());
+      const size_t k =
+          static_cast<size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), t) - cumulative.begin());
       return std::min(std::max<size_t>(k, 1), path.size() - 1) - 1;
     };
     const size_t s1 = segment_of(t1), s2 = segment_of(t2);
@@ -178,7 +183,8 @@ std::vector<Eigen::VectorXd> ShortcutPath(CollisionChecker& checker, std::vector
     };
     const Eigen::VectorXd p1 = point(s1, t1), p2 = point(s2, t2);
     // The new edge must be shorter than the piece it replaces, and free.
-    const double old_length = (path[s1 + 1] - p1).norm() + (cumulative[s2] - cumulative[s1 + 1]) + (p2 - path[s2]).norm();
+    const double old_length =
+        (path[s1 + 1] - p1).norm() + (cumulative[s2] - cumulative[s1 + 1]) + (p2 - path[s2]).norm();
     if ((p2 - p1).norm() >= old_length - 1e-9) continue;
     if (!EdgeIsCollisionFree(checker, p1, p2, step)) continue;
     std::vector<Eigen::VectorXd> shorter(path.begin(), path.begin() + static_cast<long>(s1) + 1);
@@ -270,8 +276,8 @@ PlanResult PlanJointPath(CollisionChecker& checker, const Eigen::VectorXd& lower
     result.path = ShortcutPath(checker, std::move(waypoints), step, options.shortcut_iterations, shortcut_seed);
     return finish(PlanStatus::kOk, "");
   }
-  return finish(PlanStatus::kTimeout, "RRTConnect found no path in " + std::to_string(result.attempts) + " attempts of " +
-                                          std::to_string(options.max_iterations) + " iterations");
+  return finish(PlanStatus::kTimeout, "RRTConnect found no path in " + std::to_string(result.attempts) +
+                                          " attempts of " + std::to_string(options.max_iterations) + " iterations");
 }
 
 std::vector<Eigen::VectorXd> LinearToolPath(IkSolver& ik, const Eigen::VectorXd& start, const sim::Pose& target,

@@ -21,14 +21,14 @@
 namespace mjbench::planner {
 
 struct PlanningOptions {
-  int max_attempts = 3;           // RRTConnect runs, each with its own seed
-  int max_iterations = 4000;      // RRTConnect iterations per attempt (the deterministic budget)
+  int max_attempts = 3;       // RRTConnect runs, each with its own seed
+  int max_iterations = 4000;  // RRTConnect iterations per attempt (the deterministic budget)
   // Edges are checked at configurations no robot point moves more than this between (metres,
   // CollisionChecker::MotionBound). At most twice the checker's padding keeps edges contact-free.
   double edge_step = 0.008;
-  double range = 0.0;             // RRTConnect's extension length (rad); 0: OMPL's default
-  int shortcut_iterations = 40;   // random shortcuts tried after the greedy vertex reduction
-  double time_limit_s = 0.0;      // optional wall-clock cap per attempt; 0: none (keeps it deterministic)
+  double range = 0.0;            // RRTConnect's extension length (rad); 0: OMPL's default
+  int shortcut_iterations = 40;  // random shortcuts tried after the greedy vertex reduction
+  double time_limit_s = 0.0;     // optional wall-clock cap per attempt; 0: none (keeps it deterministic)
 };
 
 enum class PlanStatus { kOk, kInvalidStart, kInvalidGoal, kTimeout };
@@ -38,7 +38,7 @@ struct PlanResult {
   std::string message;
   std::vector<Eigen::VectorXd> path;  // start .. goal, collision-free edges
   int attempts = 0;
-  bool direct = false;                // the straight joint-space edge was free: no search needed
+  bool direct = false;  // the straight joint-space edge was free: no search needed
   uint64_t collision_checks = 0;
   bool ok() const { return status == PlanStatus::kOk; }
 };

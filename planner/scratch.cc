@@ -18,11 +18,11 @@ ScratchData::ScratchData(const mjModel* model) {
   });
 }
 
-void ScratchData::SyncPlacement(const mjModel* source) {
+void ScratchData::SyncEdits(const mjModel* source) {
   mju_copy(model_->body_pos, source->body_pos, 3 * source->nbody);
   mju_copy(model_->body_quat, source->body_quat, 4 * source->nbody);
-  mju_copy(model_->geom_pos, source->geom_pos, 3 * source->ngeom);
-  mju_copy(model_->geom_quat, source->geom_quat, 4 * source->ngeom);
+  mju_copy(model_->geom_size, source->geom_size, 3 * source->ngeom);
+  mju_copy(model_->geom_rbound, source->geom_rbound, source->ngeom);
 }
 
 ScratchData::~ScratchData() {

@@ -17,9 +17,9 @@ class ScratchData {
   ScratchData& operator=(const ScratchData&) = delete;
 
   const mjModel* model() const { return model_; }
-  // Copies the body and geom placements (body_pos/quat, geom_pos/quat) from the model the copy
-  // was made of: tasks place static bodies per episode by writing them in the scene's model.
-  void SyncPlacement(const mjModel* source);
+  // Copies the body placements and geom sizes from the model the copy was made of, which the
+  // scene's per-episode edits change (sim::Scene::revision() says when).
+  void SyncEdits(const mjModel* source);
   mjData* data() { return data_; }
   const mjData* data() const { return data_; }
 

@@ -36,8 +36,8 @@ class JointTrajectory {
 
  private:
   struct Segment {
-    double t0 = 0.0;      // start time
-    double length = 0.0;  // joint-space Euclidean length
+    double t0 = 0.0;                        // start time
+    double length = 0.0;                    // joint-space Euclidean length
     double v0 = 0.0, v1 = 0.0, peak = 0.0;  // path speeds: start, end, cruise
     double acceleration = 0.0;
     double accel_time = 0.0, cruise_time = 0.0, decel_time = 0.0;

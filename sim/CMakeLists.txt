@@ -9,6 +9,7 @@ add_library(mjbench_sim
   observation.cc
   renderer.cc
   scene.cc
+  scene_edits.cc
   simulation.cc
   urdf_import.cc)
 target_include_directories(mjbench_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -31,10 +31,10 @@ struct CameraModel {
 
 struct CameraFrame {
   CameraModel camera;
-  std::vector<uint8_t> rgb;     // height x width x 3, row-major from the top row
-  std::vector<float> depth;     // metres along the optical axis; >= far where nothing was hit
-  std::vector<int32_t> mask;    // body id per pixel (0: world / nothing); names via Scene::BodyName
-  std::vector<float> points;    // height x width x 3, world frame; NaN where nothing was hit
+  std::vector<uint8_t> rgb;   // height x width x 3, row-major from the top row
+  std::vector<float> depth;   // metres along the optical axis; >= far where nothing was hit
+  std::vector<int32_t> mask;  // body id per pixel (0: world / nothing); names via Scene::BodyName
+  std::vector<float> points;  // height x width x 3, world frame; NaN where nothing was hit
 
   size_t pixels() const { return static_cast<size_t>(camera.width) * camera.height; }
 };

@@ -11,7 +11,7 @@ void AddExampleBlocks(SceneBuilder& builder, uint64_t seed, int count) {
   Rng rng(seed);
   const Bounds region = SpawnRegion();
   const Rgba colours[] = {{0.85, 0.1, 0.1, 1}, {0.1, 0.3, 0.85, 1}, {0.1, 0.7, 0.2, 1},
-                          {0.9, 0.8, 0.1, 1},  {0.6, 0.2, 0.7, 1}, {0.9, 0.5, 0.1, 1}};
+                          {0.9, 0.8, 0.1, 1},  {0.6, 0.2, 0.7, 1},  {0.9, 0.5, 0.1, 1}};
   std::vector<Vec3> placed;
   for (int i = 0; i < count; ++i) {
     Vec3 p;

@@ -23,11 +23,26 @@ struct GlContext::Impl {
 GlContext::GlContext(int, int) : impl_(std::make_unique<Impl>()) {
   impl_->display = eglGetDisplay(EGL_DEFAULT_DISPLAY);
   if (impl_->display == EGL_NO_DISPLAY || !eglInitialize(impl_->display, nullptr, nullptr)) {
-    throw std::runtime_error("EGL: no display could be initialised (build with MJBENCH_GL=osmesa on machines without a GPU)");
+    throw std::runtime_error(
+        "EGL: no display could be initialised (build with MJBENCH_GL=osmesa on machines without a GPU)");
   }
-  const EGLint attributes[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                               EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
-                               EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  const EGLint attributes[] = {EGL_RED_SIZE,
+                               8,
+                               EGL_GREEN_SIZE,
+                               8,
+                               EGL_BLUE_SIZE,
+                               8,
+                               EGL_ALPHA_SIZE,
+                               8,
+                               EGL_DEPTH_SIZE,
+                               24,
+                               EGL_STENCIL_SIZE,
+                               8,
+                               EGL_SURFACE_TYPE,
+                               EGL_PBUFFER_BIT,
+                               EGL_RENDERABLE_TYPE,
+                               EGL_OPENGL_BIT,
+                               EGL_NONE};
   EGLConfig config;
   EGLint count = 0;
   if (!eglChooseConfig(impl_->display, attributes, &config, 1, &count) || count < 1) {

@@ -31,8 +31,8 @@ Eigen::Matrix3d XMat(const mjtNum* m9) {
 
 // A geom's bounding box in the frame (p, R): exact for boxes, conservative for the other types.
 // Planes (infinite) return false.
-bool GeomBoxInFrame(const mjModel* m, const mjData* d, int g, const Vec3& p, const Eigen::Matrix3d& R,
-                    Vec3* center, Vec3* half) {
+bool GeomBoxInFrame(const mjModel* m, const mjData* d, int g, const Vec3& p, const Eigen::Matrix3d& R, Vec3* center,
+                    Vec3* half) {
   const Vec3 c(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
   const Eigen::Matrix3d Rg = R.transpose() * XMat(d->geom_xmat + 9 * g);
   const Vec3 s(m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]);
@@ -60,10 +60,7 @@ bool GeomBoxInFrame(const mjModel* m, const mjData* d, int g, const Vec3& p, con
 
 }  // namespace
 
-Gripper::Gripper(Simulation& sim, GripperOptions options)
-    // The Scene behind a Simulation is per-worker and owned non-const by its creator; MuJoCo 2.2
-    // only offers the weld switch in the model, which Simulation exposes read-only.
-    : sim_(sim), model_(const_cast<mjModel*>(sim.model())), options_(options) {}
+Gripper::Gripper(Simulation& sim, GripperOptions options) : sim_(sim), options_(options) {}
 
 bool Gripper::IsOpen() const {
   const double width = sim_.scene().robot().gripper_open_width;
@@ -169,26 +166,27 @@ bool Gripper::Attach(int body_id) {
   if (weld < 0) return false;
   const mjData* d = sim_.data();
   // eq_data of a 2.2 weld: anchor (3), relative pose of body2 in body1 (3 + 4), torque scale.
-  const int b1 = model_->eq_obj1id[weld];
-  const int b2 = model_->eq_obj2id[weld];
+  const mjModel* m = sim_.model();
+  const int b1 = m->eq_obj1id[weld];
+  const int b2 = m->eq_obj2id[weld];
   mjtNum inv_pos[3], inv_quat[4];
   mju_negPose(inv_pos, inv_quat, d->xpos + 3 * b1, d->xquat + 4 * b1);
-  mjtNum* data = model_->eq_data + mjNEQDATA * weld;
-  mju_mulPose(data + 3, data + 6, inv_pos, inv_quat, d->xpos + 3 * b2, d->xquat + 4 * b2);
-  data[0] = data[1] = data[2] = 0.0;
-  model_->eq_active[weld] = 1;
+  mjtNum rel_pos[3], rel_quat[4];
+  mju_mulPose(rel_pos, rel_quat, inv_pos, inv_quat, d->xpos + 3 * b2, d->xquat + 4 * b2);
+  sim_.scene().ActivateWeld(weld, Vec3(rel_pos[0], rel_pos[1], rel_pos[2]),
+                            Quat(rel_quat[0], rel_quat[1], rel_quat[2], rel_quat[3]));
   return true;
 }
 
 void Gripper::Release(int body_id) {
   const int weld = sim_.scene().GraspWeld(body_id);
-  if (weld >= 0) model_->eq_active[weld] = 0;
+  if (weld >= 0) sim_.scene().DeactivateWeld(weld);
 }
 
 void Gripper::ReleaseAll() {
   for (const auto& [body, weld] : sim_.scene().grasp_welds()) {
     (void)body;
-    model_->eq_active[weld] = 0;
+    sim_.scene().DeactivateWeld(weld);
   }
 }
 
@@ -196,7 +194,7 @@ bool Gripper::NothingGrasped() const { return GraspedBodies().empty(); }
 
 bool Gripper::Grasped(int body_id) const {
   const int weld = sim_.scene().GraspWeld(body_id);
-  return weld >= 0 && model_->eq_active[weld] != 0;
+  return weld >= 0 && sim_.scene().WeldActive(weld);
 }
 
 std::vector<int> Gripper::GraspedBodies() const { return sim::GraspedBodies(sim_.scene()); }

@@ -1,6 +1,7 @@
 // RLBench's discrete gripper on a Simulation: open/close the fingers, and grasp by attachment.
 //
-// Grasping is kinematic, as in RLBench (rlbench.md 0): after closing, every body registered with
+// Grasping is kinematic, as in RLBench (its tasks register graspable objects, and PyRep's
+// Gripper.grasp attaches them to the gripper): after closing, every body registered with
 // SceneBuilder::AddGraspable that lies between the finger pads is welded to the hand at its
 // current relative pose; opening releases the welds first, then opens, then steps the world a
 // few control ticks so released objects can drop.
@@ -21,12 +22,12 @@ namespace mjbench::sim {
 using StepCallback = std::function<bool(const Simulation&)>;
 
 struct GripperOptions {
-  int steps_per_tick = 25;      // physics steps per control tick (RLBench: 50 ms at 2 ms steps)
-  double timeout_s = 2.0;       // sim time allowed for the fingers to close or open
-  int drop_ticks = 10;          // ticks stepped after opening (RLBench "allow objects to drop")
-  double stall_speed = 0.005;   // finger speed (m/s) below which moving fingers count as stopped
-  double stall_after_s = 0.1;   // ... once they have had this long to get going
-  double open_fraction = 0.9;   // IsOpen(): opening above this fraction of the full width
+  int steps_per_tick = 25;          // physics steps per control tick (RLBench: 50 ms at 2 ms steps)
+  double timeout_s = 2.0;           // sim time allowed for the fingers to close or open
+  int drop_ticks = 10;              // ticks stepped after opening (RLBench "allow objects to drop")
+  double stall_speed = 0.005;       // finger speed (m/s) below which moving fingers count as stopped
+  double stall_after_s = 0.1;       // ... once they have had this long to get going
+  double open_fraction = 0.9;       // IsOpen(): opening above this fraction of the full width
   double proximity_margin = 0.003;  // metres added around the gap between the finger pads
 };
 
@@ -64,7 +65,6 @@ class Gripper {
   bool StepTicks(int ticks, const StepCallback& callback);
 
   Simulation& sim_;
-  mjModel* model_;  // the Scene's model: MuJoCo 2.2's weld switches live there
   GripperOptions options_;
 };
 

@@ -40,14 +40,16 @@ void WritePng(const std::string& path, int width, int height, int color_type, in
 }  // namespace
 
 void WritePngRgb(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
-  if (rgb.size() != static_cast<size_t>(width) * height * 3) throw std::invalid_argument("RGB buffer size mismatch for " + path);
+  if (rgb.size() != static_cast<size_t>(width) * height * 3)
+    throw std::invalid_argument("RGB buffer size mismatch for " + path);
   std::vector<png_bytep> rows(height);
   for (int y = 0; y < height; ++y) rows[y] = const_cast<png_bytep>(&rgb[3 * static_cast<size_t>(y) * width]);
   WritePng(path, width, height, PNG_COLOR_TYPE_RGB, 8, rows);
 }
 
 void WritePngGray16(const std::string& path, int width, int height, const std::vector<uint16_t>& values) {
-  if (values.size() != static_cast<size_t>(width) * height) throw std::invalid_argument("image buffer size mismatch for " + path);
+  if (values.size() != static_cast<size_t>(width) * height)
+    throw std::invalid_argument("image buffer size mismatch for " + path);
   std::vector<png_bytep> rows(height);
   for (int y = 0; y < height; ++y) {
     rows[y] = reinterpret_cast<png_bytep>(const_cast<uint16_t*>(&values[static_cast<size_t>(y) * width]));

@@ -31,31 +31,42 @@ std::string Q(const Quat& q) {
   return Num(n.w()) + " " + Num(n.x()) + " " + Num(n.y()) + " " + Num(n.z());
 }
 template <size_t N>
-std::string A(const std::array<double, N>& a) { return Nums(a.begin(), a.end()); }
-
-std::string Attr(const char* key, const std::string& value) {
-  return std::string(" ") + key + "=\"" + value + "\"";
+std::string A(const std::array<double, N>& a) {
+  return Nums(a.begin(), a.end());
 }
+
+std::string Attr(const char* key, const std::string& value) { return std::string(" ") + key + "=\"" + value + "\""; }
 
 const char* GeomTypeName(GeomType t) {
   switch (t) {
-    case GeomType::kPlane: return "plane";
-    case GeomType::kSphere: return "sphere";
-    case GeomType::kCapsule: return "capsule";
-    case GeomType::kEllipsoid: return "ellipsoid";
-    case GeomType::kCylinder: return "cylinder";
-    case GeomType::kBox: return "box";
-    case GeomType::kMesh: return "mesh";
+    case GeomType::kPlane:
+      return "plane";
+    case GeomType::kSphere:
+      return "sphere";
+    case GeomType::kCapsule:
+      return "capsule";
+    case GeomType::kEllipsoid:
+      return "ellipsoid";
+    case GeomType::kCylinder:
+      return "cylinder";
+    case GeomType::kBox:
+      return "box";
+    case GeomType::kMesh:
+      return "mesh";
   }
   return "box";
 }
 
 const char* JointTypeName(JointType t) {
   switch (t) {
-    case JointType::kFree: return "free";
-    case JointType::kBall: return "ball";
-    case JointType::kSlide: return "slide";
-    case JointType::kHinge: return "hinge";
+    case JointType::kFree:
+      return "free";
+    case JointType::kBall:
+      return "ball";
+    case JointType::kSlide:
+      return "slide";
+    case JointType::kHinge:
+      return "hinge";
   }
   return "hinge";
 }
@@ -63,8 +74,7 @@ const char* JointTypeName(JointType t) {
 bool IsIdentity(const Quat& q) { return q.w() == 1.0 && q.x() == 0 && q.y() == 0 && q.z() == 0; }
 
 void WriteGeom(std::ostringstream& os, const Geom& g, const std::string& indent) {
-  os << indent << "<geom" << (g.name.empty() ? "" : Attr("name", g.name))
-     << Attr("type", GeomTypeName(g.type));
+  os << indent << "<geom" << (g.name.empty() ? "" : Attr("name", g.name)) << Attr("type", GeomTypeName(g.type));
   if (g.type == GeomType::kMesh) {
     os << Attr("mesh", g.mesh);
   } else {
@@ -106,22 +116,21 @@ void WriteBody(std::ostringstream& os, const Body& b, const std::string& indent,
       os << in << "<freejoint" << (j.name.empty() ? "" : Attr("name", j.name)) << "/>\n";
       continue;
     }
-    os << in << "<joint" << Attr("name", j.name) << Attr("type", JointTypeName(j.type))
-       << Attr("pos", V3(j.pos)) << Attr("axis", V3(j.axis));
+    os << in << "<joint" << Attr("name", j.name) << Attr("type", JointTypeName(j.type)) << Attr("pos", V3(j.pos))
+       << Attr("axis", V3(j.axis));
     if (j.range) {
       os << Attr("limited", "true") << Attr("range", A(*j.range));
     } else {
       os << Attr("limited", "false");
     }
-    os << Attr("damping", Num(j.damping)) << Attr("armature", Num(j.armature))
-       << Attr("stiffness", Num(j.stiffness)) << Attr("frictionloss", Num(j.frictionloss))
-       << Attr("ref", Num(j.ref)) << Attr("springref", Num(j.springref)) << "/>\n";
+    os << Attr("damping", Num(j.damping)) << Attr("armature", Num(j.armature)) << Attr("stiffness", Num(j.stiffness))
+       << Attr("frictionloss", Num(j.frictionloss)) << Attr("ref", Num(j.ref)) << Attr("springref", Num(j.springref))
+       << "/>\n";
   }
   for (const Geom& g : b.geoms) WriteGeom(os, g, in);
   for (const Site& s : b.sites) {
-    os << in << "<site" << Attr("name", s.name) << Attr("type", GeomTypeName(s.type))
-       << Attr("pos", V3(s.pos)) << Attr("size", V3(s.size)) << Attr("rgba", A(s.rgba))
-       << Attr("group", std::to_string(s.group));
+    os << in << "<site" << Attr("name", s.name) << Attr("type", GeomTypeName(s.type)) << Attr("pos", V3(s.pos))
+       << Attr("size", V3(s.size)) << Attr("rgba", A(s.rgba)) << Attr("group", std::to_string(s.group));
     if (!IsIdentity(s.quat)) os << Attr("quat", Q(s.quat));
     os << "/>\n";
   }
@@ -151,8 +160,8 @@ std::string MjcfDocument::MeshToStl(const Mesh& mesh) {
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.faces[f + k];
       if (v < 0 || static_cast<size_t>(v) >= nv) {
-        throw std::invalid_argument("mesh '" + mesh.name + "': face index " + std::to_string(v) +
-                                    " outside [0, " + std::to_string(nv) + ")");
+        throw std::invalid_argument("mesh '" + mesh.name + "': face index " + std::to_string(v) + " outside [0, " +
+                                    std::to_string(nv) + ")");
       }
       for (int c = 0; c < 3; ++c) AppendF32(out, mesh.vertices[3 * v + c]);
     }
@@ -166,9 +175,8 @@ std::string MjcfDocument::ToXml() const {
   const ModelOptions& o = options;
   os << "<mujoco" << Attr("model", model_name) << ">\n";
   os << "  <compiler angle=\"radian\" autolimits=\"false\" inertiafromgeom=\"auto\"/>\n";
-  os << "  <option" << Attr("timestep", Num(o.timestep)) << Attr("integrator", o.integrator)
-     << Attr("cone", o.cone) << Attr("iterations", std::to_string(o.iterations))
-     << Attr("gravity", V3(o.gravity)) << "/>\n";
+  os << "  <option" << Attr("timestep", Num(o.timestep)) << Attr("integrator", o.integrator) << Attr("cone", o.cone)
+     << Attr("iterations", std::to_string(o.iterations)) << Attr("gravity", V3(o.gravity)) << "/>\n";
   // Constraint memory is allocated per mjData (MuJoCo 2.2 has no dynamic arena): enough rows for
   // a cluttered task, small enough that a world is cheap to create.
   os << "  <size njmax=\"800\" nconmax=\"200\"/>\n";
@@ -179,8 +187,7 @@ std::string MjcfDocument::ToXml() const {
      << "    <quality" << Attr("shadowsize", std::to_string(o.shadowsize))
      << Attr("offsamples", std::to_string(o.offsamples)) << Attr("numslices", std::to_string(o.numslices))
      << Attr("numstacks", std::to_string(o.numstacks)) << Attr("numquads", std::to_string(o.numquads)) << "/>\n"
-     << "    <map" << Attr("znear", Num(o.znear / o.extent)) << Attr("zfar", Num(o.zfar / o.extent))
-     << "/>\n"
+     << "    <map" << Attr("znear", Num(o.znear / o.extent)) << Attr("zfar", Num(o.zfar / o.extent)) << "/>\n"
      << "    <headlight" << Attr("ambient", A(o.headlight_ambient)) << Attr("diffuse", A(o.headlight_diffuse))
      << " specular=\"0 0 0\"/>\n"
      << "  </visual>\n";
@@ -202,8 +209,7 @@ std::string MjcfDocument::ToXml() const {
   for (const Light& l : lights) {
     os << "    <light" << Attr("name", l.name) << Attr("pos", V3(l.pos)) << Attr("dir", V3(l.dir))
        << Attr("directional", l.directional ? "true" : "false") << Attr("castshadow", l.castshadow ? "true" : "false")
-       << Attr("diffuse", A(l.diffuse)) << Attr("specular", A(l.specular)) << Attr("ambient", A(l.ambient))
-       << "/>\n";
+       << Attr("diffuse", A(l.diffuse)) << Attr("specular", A(l.specular)) << Attr("ambient", A(l.ambient)) << "/>\n";
   }
   WriteBody(os, world, "  ", true);
   os << "  </worldbody>\n";
@@ -231,9 +237,10 @@ std::string MjcfDocument::ToXml() const {
     os << "  <actuator>\n";
     for (const PositionActuator& a : actuators) {
       // MuJoCo 2.2's <position> takes only kp; <general> with an affine bias is the same servo.
-      os << "    <general" << Attr("name", a.name) << Attr("joint", a.joint) << " gaintype=\"fixed\" biastype=\"affine\""
-         << Attr("gainprm", Num(a.kp)) << Attr("biasprm", "0 " + Num(-a.kp) + " 0")
-         << Attr("ctrllimited", "true") << Attr("ctrlrange", A(a.ctrlrange));
+      os << "    <general" << Attr("name", a.name) << Attr("joint", a.joint)
+         << " gaintype=\"fixed\" biastype=\"affine\"" << Attr("gainprm", Num(a.kp))
+         << Attr("biasprm", "0 " + Num(-a.kp) + " 0") << Attr("ctrllimited", "true")
+         << Attr("ctrlrange", A(a.ctrlrange));
       if (a.forcelimit > 0) {
         os << Attr("forcelimited", "true") << Attr("forcerange", Num(-a.forcelimit) + " " + Num(a.forcelimit));
       }
@@ -249,6 +256,14 @@ Body* FindBody(Body& root, const std::string& name) {
   if (root.name == name) return &root;
   for (Body& c : root.children) {
     if (Body* found = FindBody(c, name)) return found;
+  }
+  return nullptr;
+}
+
+const Body* FindBody(const Body& root, const std::string& name) {
+  if (root.name == name) return &root;
+  for (const Body& c : root.children) {
+    if (const Body* found = FindBody(c, name)) return found;
   }
   return nullptr;
 }

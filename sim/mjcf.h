@@ -45,7 +45,7 @@ struct Geom {
   int contype = contact::kObject;
   int conaffinity = contact::kObject | contact::kRobot;
   Vec3 friction = Vec3(1.0, 0.005, 0.0001);
-  std::optional<double> mass;     // otherwise density gives the mass
+  std::optional<double> mass;  // otherwise density gives the mass
   double density = 1000.0;
   int condim = 3;
   std::string solref;  // empty: MuJoCo default
@@ -226,5 +226,6 @@ struct MjcfDocument {
 
 // Finds a body by name anywhere in the tree; nullptr when absent.
 Body* FindBody(Body& root, const std::string& name);
+const Body* FindBody(const Body& root, const std::string& name);
 
 }  // namespace mjbench::sim

@@ -1,10 +1,12 @@
 #include "sim/mujoco_guard.h"
 
+#include <atomic>
 #include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <string>
 
 #include <mujoco/mujoco.h>
 
@@ -15,6 +17,10 @@ thread_local std::jmp_buf* active_jump = nullptr;
 thread_local char error_message[1024];
 thread_local int warning_count = 0;
 thread_local char warning_message[1024];
+// Every warning of the process, never reset (tests fail on any: tests/mujoco_warning_check.cc).
+std::atomic<long> total_warnings{0};
+std::mutex total_mutex;
+std::string total_last_message;
 
 void OnMujocoError(const char* msg) {
   std::snprintf(error_message, sizeof(error_message), "%s", msg);
@@ -27,6 +33,9 @@ void OnMujocoError(const char* msg) {
 void OnMujocoWarning(const char* msg) {
   ++warning_count;
   std::snprintf(warning_message, sizeof(warning_message), "%s", msg);
+  total_warnings.fetch_add(1);
+  std::lock_guard<std::mutex> lock(total_mutex);
+  total_last_message = msg;
 }
 
 }  // namespace
@@ -43,6 +52,15 @@ int TakeMujocoWarnings(std::string* last_message) {
   int n = warning_count;
   if (last_message != nullptr && n > 0) *last_message = warning_message;
   warning_count = 0;
+  return n;
+}
+
+long MujocoWarningsSoFar(std::string* last_message) {
+  const long n = total_warnings.load();
+  if (last_message != nullptr && n > 0) {
+    std::lock_guard<std::mutex> lock(total_mutex);
+    *last_message = total_last_message;
+  }
   return n;
 }
 

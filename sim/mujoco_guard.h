@@ -21,6 +21,9 @@ void InstallMujocoHandlers();
 
 // Number of MuJoCo warnings seen by this thread since the last call, and the last message.
 int TakeMujocoWarnings(std::string* last_message = nullptr);
+// Number of MuJoCo warnings in the whole process so far (TakeMujocoWarnings does not reset it),
+// and the last message.
+long MujocoWarningsSoFar(std::string* last_message = nullptr);
 
 namespace internal {
 using GuardedFn = void (*)(void* context);

@@ -1,5 +1,5 @@
 // One observation: every configured camera plus the robot's low-dimensional state, as RLBench's
-// Observation holds them (rlbench.md 5.2).
+// Observation holds them (rlbench/backend/observation.py in RLBench's repository).
 #pragma once
 
 #include <array>
@@ -20,9 +20,9 @@ class Renderer;
 struct LowDimState {
   Eigen::VectorXd joint_positions;
   Eigen::VectorXd joint_velocities;
-  Vec3 gripper_position = Vec3::Zero();      // tool point, world frame
+  Vec3 gripper_position = Vec3::Zero();         // tool point, world frame
   Quat gripper_orientation = Quat::Identity();  // as a vector: x y z w with w >= 0
-  bool gripper_open = true;                   // RLBench: opening > 95% of the maximum
+  bool gripper_open = true;                     // RLBench: opening > 95% of the maximum
   std::array<double, 2> finger_positions = {0, 0};
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include "sim/mujoco_guard.h"
@@ -22,22 +23,22 @@ Renderer::Renderer(const Scene& scene, RenderOptions options) : scene_(scene), o
   mjv_defaultCamera(&vcam_);
   // The pretty profile (figures, videos) turns on shadows, anti-aliasing and MuJoCo's default
   // tessellation. Those quality settings are read from the model only while the render context
-  // is made, so they are swapped in for that call and restored.
-  mjModel* mm = const_cast<mjModel*>(m);
-  const auto saved_quality = mm->vis.quality;
+  // is made, so that context is made from a copy of the model that has them.
+  std::unique_ptr<mjModel, void (*)(mjModel*)> pretty(nullptr, mj_deleteModel);
   if (options_.profile == RenderProfile::kPretty) {
-    mm->vis.quality.shadowsize = 2048;
-    mm->vis.quality.offsamples = 4;
-    mm->vis.quality.numslices = 28;
-    mm->vis.quality.numstacks = 16;
-    mm->vis.quality.numquads = 4;
+    RunGuarded([&] { pretty.reset(mj_copyModel(nullptr, m)); });
+    pretty->vis.quality.shadowsize = 2048;
+    pretty->vis.quality.offsamples = 4;
+    pretty->vis.quality.numslices = 28;
+    pretty->vis.quality.numstacks = 16;
+    pretty->vis.quality.numquads = 4;
   }
+  const mjModel* context_model = pretty ? pretty.get() : m;
   RunGuarded([&] {
     mjv_makeScene(m, &vscene_, 4000);
-    mjr_makeContext(m, &context_, mjFONTSCALE_50);
+    mjr_makeContext(context_model, &context_, mjFONTSCALE_50);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   });
-  mm->vis.quality = saved_quality;
   if (context_.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("the off-screen framebuffer is not available");
   vscene_.flags[mjRND_SHADOW] = options_.profile == RenderProfile::kPretty ? 1 : 0;
   vscene_.flags[mjRND_SKYBOX] = 0;
@@ -78,7 +79,8 @@ CameraModel Renderer::Camera(const mjData* d, const std::string& name) const {
   R.col(2) *= -1.0;
   c.extrinsics.setIdentity();
   c.extrinsics.topLeftCorner<3, 3>() = R;
-  c.extrinsics.topRightCorner<3, 1>() = Eigen::Vector3d(d->cam_xpos[3 * id], d->cam_xpos[3 * id + 1], d->cam_xpos[3 * id + 2]);
+  c.extrinsics.topRightCorner<3, 1>() =
+      Eigen::Vector3d(d->cam_xpos[3 * id], d->cam_xpos[3 * id + 1], d->cam_xpos[3 * id + 2]);
   return c;
 }
 
@@ -123,8 +125,8 @@ void Renderer::RenderOne(mjData* data, int camera_id, CameraFrame& frame) {
       vscene_.flags[mjRND_SEGMENT] = 0;
       vscene_.flags[mjRND_IDCOLOR] = 0;
       mjr_render(viewport, &vscene_, &context_);
-      mjr_readPixels(options_.rgb ? rgb_buffer_.data() : nullptr, want_depth ? depth_buffer_.data() : nullptr,
-                     viewport, &context_);
+      mjr_readPixels(options_.rgb ? rgb_buffer_.data() : nullptr, want_depth ? depth_buffer_.data() : nullptr, viewport,
+                     &context_);
     }
     if (options_.mask) {
       // Segmentation pass: flat colours that encode scene-geom index + 1.

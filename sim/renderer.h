@@ -2,7 +2,7 @@
 //
 // One Renderer per process (or thread) owns a GL context and MuJoCo's render context. The fast
 // profile (default) has no shadows and no multisampling: on llvmpipe those cost 10-40x
-// (platform.md), and RLBench's OpenGL renderer that PerAct's data uses has no shadows either.
+// (measured; README.md), and RLBench's OpenGL renderer that PerAct's data uses has no shadows either.
 #pragma once
 
 #include <memory>
@@ -55,7 +55,7 @@ class Renderer {
   mjrContext context_;
   mjvOption vopt_;
   mjvCamera vcam_;
-  std::vector<int> geom_body_;          // geom id -> body id
+  std::vector<int> geom_body_;  // geom id -> body id
   std::vector<unsigned char> rgb_buffer_;
   std::vector<unsigned char> seg_buffer_;
   std::vector<float> depth_buffer_;

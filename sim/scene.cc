@@ -66,9 +66,7 @@ std::string AssetDir() {
   return MJBENCH_ASSET_DIR;
 }
 
-Bounds SpawnRegion() {
-  return {Vec3(-0.10, -0.30, TableGeometry::kTopZ), Vec3(0.50, 0.30, TableGeometry::kTopZ)};
-}
+Bounds SpawnRegion() { return {Vec3(-0.10, -0.30, TableGeometry::kTopZ), Vec3(0.50, 0.30, TableGeometry::kTopZ)}; }
 
 Bounds ActionBounds() {
   const Bounds s = SpawnRegion();
@@ -133,16 +131,35 @@ void SceneBuilder::AddRoom() {
   }
   doc_.world.children.push_back(table);
 
-  doc_.lights.push_back({"light_a", Vec3(1.2, 1.0, 2.6), Vec3(-0.5, -0.4, -1), false, false, {0.45, 0.45, 0.45},
-                         {0.1, 0.1, 0.1}, {0.12, 0.12, 0.12}});
-  doc_.lights.push_back({"light_b", Vec3(1.2, -1.0, 2.6), Vec3(-0.5, 0.4, -1), false, false, {0.45, 0.45, 0.45},
-                         {0.1, 0.1, 0.1}, {0.12, 0.12, 0.12}});
-  doc_.lights.push_back({"light_d", Vec3(-0.6, 0.0, 2.8), Vec3(0.4, 0, -1), false, false, {0.35, 0.35, 0.35},
-                         {0.1, 0.1, 0.1}, {0.05, 0.05, 0.05}});
+  doc_.lights.push_back({"light_a",
+                         Vec3(1.2, 1.0, 2.6),
+                         Vec3(-0.5, -0.4, -1),
+                         false,
+                         false,
+                         {0.45, 0.45, 0.45},
+                         {0.1, 0.1, 0.1},
+                         {0.12, 0.12, 0.12}});
+  doc_.lights.push_back({"light_b",
+                         Vec3(1.2, -1.0, 2.6),
+                         Vec3(-0.5, 0.4, -1),
+                         false,
+                         false,
+                         {0.45, 0.45, 0.45},
+                         {0.1, 0.1, 0.1},
+                         {0.12, 0.12, 0.12}});
+  doc_.lights.push_back({"light_d",
+                         Vec3(-0.6, 0.0, 2.8),
+                         Vec3(0.4, 0, -1),
+                         false,
+                         false,
+                         {0.35, 0.35, 0.35},
+                         {0.1, 0.1, 0.1},
+                         {0.05, 0.05, 0.05}});
 }
 
 void SceneBuilder::AddCameras() {
-  // Poses and fields of view measured from RLBench's stored demos (rlbench.md 5.2).
+  // Poses and fields of view measured from RLBench's stored demos (the camera extrinsics and
+  // intrinsics in each observation's misc).
   Body& world = doc_.world;
   const Vec3 up = Vec3::UnitZ();
   auto add = [&](const std::string& name, const Vec3& pos, const Vec3& dir, double fovy) {
@@ -180,7 +197,7 @@ std::unique_ptr<Scene> SceneBuilder::Build() const {
   scene->robot_ = robot_;
   scene->xml_ = doc_.ToXml();
   for (const std::string& g : graspables_) {
-    if (FindBody(const_cast<Body&>(doc_.world), g) == nullptr) {
+    if (FindBody(doc_.world, g) == nullptr) {
       throw std::invalid_argument("graspable '" + g + "' is not a body of the scene");
     }
   }
@@ -235,7 +252,8 @@ std::unique_ptr<Scene> SceneBuilder::Build() const {
     }
   }
 
-  // Home: RLBench's Panda home (rlbench.md 9) when the robot is the 7-joint Panda.
+  // Home: RLBench's Panda home (the configuration RLBench resets its Panda to before every
+  // episode) when the robot is the 7-joint Panda.
   std::vector<double> home = options_.home;
   if (home.empty()) {
     const bool panda = robot_.name == "panda" && idx.arm_joints.size() == 7;
@@ -265,6 +283,7 @@ std::unique_ptr<Scene> SceneBuilder::Build() const {
   for (const std::string& g : graspables_) {
     scene->grasp_welds_[id_of(mjOBJ_BODY, g)] = id_of(mjOBJ_EQUALITY, "grasp_" + g);
   }
+  scene->SnapshotCompiled();
   return scene;
 }
 

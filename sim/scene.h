@@ -3,6 +3,8 @@
 // shared model with the indices everything else needs.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -18,7 +20,8 @@ namespace mjbench::sim {
 // Directory of the project's assets: $MJBENCH_ASSETS if set, else the source tree's assets/.
 std::string AssetDir();
 
-// RLBench's table and robot placement (rlbench.md sections 0 and 9).
+// RLBench's table and robot placement (its scene file, rlbench/task_design.ttt in RLBench's
+// repository).
 struct TableGeometry {
   static constexpr double kTopZ = 0.752;
   static constexpr double kCenterX = 0.10;
@@ -31,9 +34,7 @@ struct TableGeometry {
 struct Bounds {
   Vec3 min = Vec3::Zero();
   Vec3 max = Vec3::Zero();
-  bool Contains(const Vec3& p) const {
-    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
-  }
+  bool Contains(const Vec3& p) const { return (p.array() >= min.array()).all() && (p.array() <= max.array()).all(); }
 };
 
 // The placement region on the table and the action bounds derived from it as RLBench does
@@ -52,7 +53,7 @@ struct SceneOptions {
   std::string robot_urdf;  // empty: assets/robots/panda/panda.urdf
   RobotImportOptions robot;
   Vec3 robot_base = Vec3(-0.268, -0.0064, 0.750);
-  std::string hand_link = "panda_hand";   // carries the wrist camera and grasp welds
+  std::string hand_link = "panda_hand";  // carries the wrist camera and grasp welds
   int image_width = 128;
   int image_height = 128;
   // Robot joint configuration at reset, in the order of ImportedRobot::joints (leaders and
@@ -63,20 +64,20 @@ struct SceneOptions {
 
 // Indices into the compiled model for the robot.
 struct RobotIndex {
-  std::vector<int> arm_joints;       // MuJoCo joint ids of the independently actuated non-gripper joints
-  std::vector<int> arm_qpos;         // qpos addresses of arm_joints
-  std::vector<int> arm_dof;          // dof addresses of arm_joints
-  std::vector<int> arm_actuators;    // actuator ids of arm_joints
-  std::vector<int> gripper_joints;   // finger joints (leader first); empty for robots without fingers
+  std::vector<int> arm_joints;      // MuJoCo joint ids of the independently actuated non-gripper joints
+  std::vector<int> arm_qpos;        // qpos addresses of arm_joints
+  std::vector<int> arm_dof;         // dof addresses of arm_joints
+  std::vector<int> arm_actuators;   // actuator ids of arm_joints
+  std::vector<int> gripper_joints;  // finger joints (leader first); empty for robots without fingers
   std::vector<int> gripper_qpos;
   int gripper_actuator = -1;
-  double gripper_open_width = 0.0;   // leader finger's upper limit
-  std::vector<int> robot_dof;        // every robot dof (for bias compensation)
-  std::vector<double> robot_damping; // per robot_dof joint damping (feed-forward)
+  double gripper_open_width = 0.0;    // leader finger's upper limit
+  std::vector<int> robot_dof;         // every robot dof (for bias compensation)
+  std::vector<double> robot_damping;  // per robot_dof joint damping (feed-forward)
   int tool_site = -1;
   int hand_body = -1;
   int base_body = -1;
-  std::vector<int> link_bodies;      // body ids of all robot links
+  std::vector<int> link_bodies;  // body ids of all robot links
 };
 
 class Scene;
@@ -116,8 +117,6 @@ class Scene {
   Scene& operator=(const Scene&) = delete;
 
   const mjModel* model() const { return model_; }
-  // Mutable access for the few model-level switches MuJoCo 2.2 has (weld activation).
-  mjModel* mutable_model() { return model_; }
   const RobotIndex& robot() const { return index_; }
   const ImportedRobot& robot_description() const { return robot_; }
   const SceneOptions& options() const { return options_; }
@@ -129,15 +128,54 @@ class Scene {
 
   int CameraId(const std::string& name) const;  // throws on unknown names, listing the valid ones
   std::vector<std::string> CameraNames() const;
-  int BodyId(const std::string& name) const;   // throws on unknown names
+  int BodyId(const std::string& name) const;  // throws on unknown names
   std::string BodyName(int id) const;
   // Weld id for a registered graspable body, -1 if none.
   int GraspWeld(int body_id) const;
   const std::map<int, int>& grasp_welds() const { return grasp_welds_; }
+  int GeomId(const std::string& name) const;      // throws on unknown names
+  int LightId(const std::string& name) const;     // throws on unknown names
+  int MaterialId(const std::string& name) const;  // throws on unknown names
+
+  // Per-episode edits of the compiled model: the one way anything changes the scene after it was
+  // compiled. Tasks place static bodies and recolour; perturbation factors change colours,
+  // materials, sizes, friction, masses, lights and camera poses. RestoreCompiled() puts every
+  // edited value back as compiled (TaskWorld calls it at every reset, so no episode sees another's
+  // edits). revision() changes with every edit that moves or reshapes geometry, so copies of the
+  // model (the planner's collision model) know when to follow. Ids out of range throw
+  // std::out_of_range naming the kind and the id.
+  //
+  // Pose of a static body (no joint) relative to its parent: the world for a top-level body, the
+  // task base for its children.
+  void SetStaticBodyPose(int body, const Vec3& position, const Quat& orientation);
+  void SetGeomRgba(int geom, const Rgba& rgba);
+  void SetBodyRgba(int body, const Rgba& rgba);  // every geom of the body
+  // The material a geom shows (its texture and colour); -1 shows the geom's own rgba.
+  void SetGeomMaterial(int geom, int material);
+  void SetMaterialRgba(int material, const Rgba& rgba);
+  // MuJoCo sizes (half extents; radius, half length) of a primitive geom; the bounding radius
+  // follows. Mass and inertia do not: SetBodyMass is a separate edit. Mesh and plane geoms throw.
+  void SetGeomSize(int geom, const Vec3& size);
+  void SetGeomFriction(int geom, const Vec3& friction);  // sliding, torsional, rolling
+  // Mass of a body (> 0); its inertia scales by the same factor.
+  void SetBodyMass(int body, double mass);
+  void SetLightDiffuse(int light, const std::array<double, 3>& rgb);
+  // Pose of a camera relative to its body (the world for RLBench's fixed cameras).
+  void SetCameraPose(int camera, const Vec3& position, const Quat& orientation);
+  // Grasp welds: MuJoCo 2.2 keeps a weld's switch and its relative pose in the model. `relpose`
+  // is body2's pose in body1's frame (position, then quaternion wxyz). Not counted in revision().
+  void ActivateWeld(int weld, const Vec3& relative_position, const Quat& relative_orientation);
+  void DeactivateWeld(int weld);
+  bool WeldActive(int weld) const;
+  void RestoreCompiled();
+  uint64_t revision() const { return revision_; }
 
  private:
   friend class SceneBuilder;
   Scene() = default;
+  struct Compiled;  // the edited fields as compiled
+  void CheckId(const char* kind, int id, int count) const;
+  void SnapshotCompiled();
 
   mjModel* model_ = nullptr;
   std::string xml_;
@@ -146,6 +184,8 @@ class Scene {
   RobotIndex index_;
   std::vector<std::pair<int, double>> home_qpos_;
   std::map<int, int> grasp_welds_;  // body id -> weld equality id
+  std::shared_ptr<const Compiled> compiled_;
+  uint64_t revision_ = 0;
 };
 
 }  // namespace mjbench::sim

@@ -6,7 +6,7 @@
 
 namespace mjbench::sim {
 
-Simulation::Simulation(const Scene& scene) : scene_(scene) {
+Simulation::Simulation(Scene& scene) : scene_(scene) {
   InstallMujocoHandlers();
   RunGuarded([&] { data_ = mj_makeData(scene_.model()); });
   ResetHome();
@@ -19,8 +19,7 @@ Simulation::~Simulation() {
 void Simulation::ResetHome() {
   const mjModel* m = model();
   // Grasp welds are model-level switches in MuJoCo 2.2: a reset must also let go of everything.
-  mjModel* mutable_model = const_cast<mjModel*>(m);
-  for (const auto& [body, weld] : scene_.grasp_welds()) mutable_model->eq_active[weld] = 0;
+  for (const auto& [body, weld] : scene_.grasp_welds()) scene_.DeactivateWeld(weld);
   mj_resetData(m, data_);
   for (const auto& [adr, q] : scene_.home_qpos()) data_->qpos[adr] = q;
   const RobotIndex& r = scene_.robot();

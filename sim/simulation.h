@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/Core>
 #include <mujoco/mujoco.h>
+#include <Eigen/Core>
 
 #include "sim/scene.h"
 
@@ -26,12 +26,14 @@ struct Pose {
 
 class Simulation {
  public:
-  explicit Simulation(const Scene& scene);
+  // The scene is the worker's own (its per-episode edits and grasp welds are written through it).
+  explicit Simulation(Scene& scene);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
   const Scene& scene() const { return scene_; }
+  Scene& scene() { return scene_; }
   const mjModel* model() const { return scene_.model(); }
   mjData* data() { return data_; }
   const mjData* data() const { return data_; }
@@ -71,7 +73,7 @@ class Simulation {
  private:
   void CheckHealth();
 
-  const Scene& scene_;
+  Scene& scene_;
   mjData* data_ = nullptr;
   Eigen::VectorXd arm_target_;
   Eigen::VectorXd arm_target_velocity_;

@@ -4,10 +4,10 @@
 #include <functional>
 #include <stdexcept>
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <urdf_parser/urdf_parser.h>
+#include <assimp/Importer.hpp>
 
 namespace mjbench::sim {
 namespace {
@@ -74,7 +74,8 @@ class Importer {
     bool tool_found = false;
     for (const std::string& l : robot_.links) tool_found |= (l == robot_.tool_link);
     if (!tool_found) {
-      throw std::runtime_error("URDF file '" + path_ + "': tool link '" + robot_.tool_link + "' is not a link of the robot");
+      throw std::runtime_error("URDF file '" + path_ + "': tool link '" + robot_.tool_link +
+                               "' is not a link of the robot");
     }
     Body* tool = FindBody(robot_.base, robot_.tool_link);
     Site site;
@@ -229,7 +230,8 @@ class Importer {
         mj.type = JointType::kSlide;
         break;
       default:
-        throw std::runtime_error("URDF joint '" + j.name + "': only revolute, continuous, prismatic and fixed joints are supported");
+        throw std::runtime_error("URDF joint '" + j.name +
+                                 "': only revolute, continuous, prismatic and fixed joints are supported");
     }
     if (j.limits) {
       info.lower = j.limits->lower;

@@ -65,8 +65,8 @@ struct ImportedRobot {
   std::vector<Mesh> meshes;
   std::vector<PositionActuator> actuators;  // one per independently actuated joint, tree order
   std::vector<JointCoupling> couplings;
-  std::vector<RobotJoint> joints;           // all movable joints, tree order
-  std::vector<std::string> links;           // all links, tree order
+  std::vector<RobotJoint> joints;  // all movable joints, tree order
+  std::vector<std::string> links;  // all links, tree order
   std::vector<RobotCollisionShape> collision_shapes;
 };
 

@@ -49,7 +49,8 @@ sim::Body FreeBox(const std::string& name, const Vec3& pos, const Vec3& half, do
   return b;
 }
 
-std::unique_ptr<sim::Scene> BuildScene(const std::vector<sim::Body>& bodies, const std::vector<std::string>& graspable = {}) {
+std::unique_ptr<sim::Scene> BuildScene(const std::vector<sim::Body>& bodies,
+                                       const std::vector<std::string>& graspable = {}) {
   sim::SceneOptions options;
   options.add_cameras = false;
   sim::SceneBuilder builder(options);
@@ -280,11 +281,11 @@ TEST(PlannerTest, IgnoringCollisionsPushesObject) {
   sim.SetArmPositions(ik.q);
   bool touched = false;
   executor.options().tracking.control_interval_steps = 1;
-  const ActionResult r = executor.Execute(sim, Action(Vec3(0.35, 0.1, box_at.z()), kDown, true, true),
-                                          [&](const sim::Simulation& s) {
-                                            touched |= RobotTouches(s, box);
-                                            return false;
-                                          });
+  const ActionResult r =
+      executor.Execute(sim, Action(Vec3(0.35, 0.1, box_at.z()), kDown, true, true), [&](const sim::Simulation& s) {
+        touched |= RobotTouches(s, box);
+        return false;
+      });
   EXPECT_NE(r.status, ActionStatus::kInvalidAction);
   EXPECT_NE(r.status, ActionStatus::kIkFailed);
   EXPECT_TRUE(touched);
@@ -428,8 +429,8 @@ TEST(PlannerTest, StartContactsAreIgnoredPairwise) {
   FclCollisionChecker checker(*w.scene);
   IkSolver ik(*w.scene);
   // Tool just inside the wall's face.
-  const IkResult touching = ik.Solve({Vec3(0.35, -0.03, sim::TableGeometry::kTopZ + 0.3), kDown}, sim.ArmPositions(),
-                                     IkOptions(), 5);
+  const IkResult touching =
+      ik.Solve({Vec3(0.35, -0.03, sim::TableGeometry::kTopZ + 0.3), kDown}, sim.ArmPositions(), IkOptions(), 5);
   ASSERT_TRUE(touching.converged);
   sim.SetArmPositions(touching.q);
   CollisionQuery strict;
@@ -440,7 +441,8 @@ TEST(PlannerTest, StartContactsAreIgnoredPairwise) {
   checker.SetWorld(sim.data());
   EXPECT_TRUE(checker.IsCollisionFree(touching.q));
   ASSERT_FALSE(checker.IgnoredStartContacts().empty());
-  for (const std::string& pair : checker.IgnoredStartContacts()) EXPECT_NE(pair.find("wall"), std::string::npos) << pair;
+  for (const std::string& pair : checker.IgnoredStartContacts())
+    EXPECT_NE(pair.find("wall"), std::string::npos) << pair;
 }
 
 // Every supported obstacle type is seen by the checker where MuJoCo has it, the ignore list
@@ -452,14 +454,18 @@ TEST(PlannerTest, CheckerSeesEveryGeomTypeAndSelfCollision) {
   sim::Mesh cube;
   cube.name = "cube_mesh";
   for (int i = 0; i < 8; ++i) {
-    cube.vertices.insert(cube.vertices.end(), {(i & 1) ? 0.05f : -0.05f, (i & 2) ? 0.05f : -0.05f, (i & 4) ? 0.05f : -0.05f});
+    cube.vertices.insert(cube.vertices.end(),
+                         {(i & 1) ? 0.05f : -0.05f, (i & 2) ? 0.05f : -0.05f, (i & 4) ? 0.05f : -0.05f});
   }
-  cube.faces = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  cube.faces = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
   builder.AddMesh(cube);
-  const std::vector<std::pair<sim::GeomType, Vec3>> kinds = {
-      {sim::GeomType::kSphere, Vec3(0.05, 0, 0)},      {sim::GeomType::kCapsule, Vec3(0.04, 0.04, 0)},
-      {sim::GeomType::kCylinder, Vec3(0.05, 0.04, 0)}, {sim::GeomType::kEllipsoid, Vec3(0.05, 0.04, 0.03)},
-      {sim::GeomType::kMesh, Vec3::Zero()},            {sim::GeomType::kBox, Vec3(0.03, 0.05, 0.02)}};
+  const std::vector<std::pair<sim::GeomType, Vec3>> kinds = {{sim::GeomType::kSphere, Vec3(0.05, 0, 0)},
+                                                             {sim::GeomType::kCapsule, Vec3(0.04, 0.04, 0)},
+                                                             {sim::GeomType::kCylinder, Vec3(0.05, 0.04, 0)},
+                                                             {sim::GeomType::kEllipsoid, Vec3(0.05, 0.04, 0.03)},
+                                                             {sim::GeomType::kMesh, Vec3::Zero()},
+                                                             {sim::GeomType::kBox, Vec3(0.03, 0.05, 0.02)}};
   std::vector<Vec3> centers;
   for (size_t i = 0; i < kinds.size(); ++i) {
     centers.emplace_back(0.05 + 0.17 * static_cast<double>(i % 3), i < 3 ? -0.2 : 0.2, 1.0);
@@ -496,7 +502,7 @@ TEST(PlannerTest, CheckerSeesEveryGeomTypeAndSelfCollision) {
     checker.SetWorld(sim.data(), query);
     EXPECT_TRUE(checker.IsCollisionFree(r.q)) << checker.DescribeCollision(r.q);
   }
-  // Static bodies placed by writing the model (as tasks do per episode) are seen where they are.
+  // Static bodies moved through the scene's edit API (as tasks do per episode) are seen where they are.
   {
     const IkResult r = ik.Solve({centers[0], kDown}, sim.ArmPositions(), IkOptions(), 0);
     ASSERT_TRUE(r.converged);
@@ -505,11 +511,13 @@ TEST(PlannerTest, CheckerSeesEveryGeomTypeAndSelfCollision) {
     checker.SetWorld(sim.data(), query);
     EXPECT_FALSE(checker.IsCollisionFree(r.q));
     const int body = scene->BodyId("obstacle0");
-    scene->mutable_model()->body_pos[3 * body + 2] += 0.5;
+    const sim::Vec3 compiled(scene->model()->body_pos[3 * body], scene->model()->body_pos[3 * body + 1],
+                             scene->model()->body_pos[3 * body + 2]);
+    scene->SetStaticBodyPose(body, compiled + sim::Vec3(0, 0, 0.5), sim::Quat::Identity());
     sim.Forward();
     checker.SetWorld(sim.data(), query);
     EXPECT_TRUE(checker.IsCollisionFree(r.q)) << checker.DescribeCollision(r.q);
-    scene->mutable_model()->body_pos[3 * body + 2] -= 0.5;
+    scene->RestoreCompiled();
     sim.Forward();
   }
   // Some random configurations fold the arm onto itself.

@@ -165,3 +165,122 @@ TEST(RenderTest, RendersAtOtherSizes) {
 
 }  // namespace
 }  // namespace mjbench::sim
+
+namespace mjbench::sim {
+namespace {
+
+// Mean colour and pixel count of the probe box in a frame.
+struct BoxPixels {
+  int count = 0;
+  Eigen::Vector3d mean_rgb = Eigen::Vector3d::Zero();
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+};
+BoxPixels ProbeBoxPixels(const CameraFrame& f, int box_id) {
+  BoxPixels out;
+  for (size_t i = 0; i < f.pixels(); ++i) {
+    if (f.mask[i] != box_id) continue;
+    ++out.count;
+    for (int c = 0; c < 3; ++c) out.mean_rgb[c] += f.rgb[3 * i + c];
+    out.centroid += Eigen::Vector2d(static_cast<double>(i % f.camera.width), static_cast<double>(i / f.camera.width));
+  }
+  if (out.count > 0) {
+    out.mean_rgb /= out.count;
+    out.centroid /= out.count;
+  }
+  return out;
+}
+
+double MeanBrightness(const CameraFrame& f) {
+  double sum = 0;
+  for (uint8_t v : f.rgb) sum += v;
+  return sum / static_cast<double>(f.rgb.size());
+}
+
+// Each per-episode edit changes what it claims, seen in the model and in a render, and
+// RestoreCompiled() gives back the compiled scene bit for bit.
+TEST(SceneEditTest, EditsChangeWhatTheyClaimAndRestoreBitForBit) {
+  auto scene = BoxScene(kBoxLeft);
+  Simulation sim(*scene);
+  RenderOptions options;
+  options.cameras = {"front"};
+  Renderer renderer(*scene, options);
+  const int body = scene->BodyId("probe_box");
+  const int geom = scene->GeomId("probe_box_geom");
+  const mjModel* m = scene->model();
+  auto render = [&] {
+    sim.Forward();
+    return renderer.Render(sim.data()).at(0);
+  };
+  const CameraFrame compiled = render();
+  const BoxPixels before = ProbeBoxPixels(compiled, body);
+  ASSERT_GT(before.count, 50);
+  const uint64_t revision = scene->revision();
+
+  // Colour: the box turns from red to blue.
+  scene->SetGeomRgba(geom, {0.1, 0.2, 0.9, 1});
+  const BoxPixels blue = ProbeBoxPixels(render(), body);
+  EXPECT_GT(blue.mean_rgb[2], blue.mean_rgb[0] + 50);
+  EXPECT_GT(before.mean_rgb[0], before.mean_rgb[2] + 50);
+  EXPECT_FLOAT_EQ(m->geom_rgba[4 * geom + 2], 0.9f);
+
+  // Size: a box twice as large covers more pixels; the bounding radius follows.
+  scene->SetGeomSize(geom, 2 * Vec3(kBoxHalfX, kBoxHalfY, kBoxHalfZ));
+  EXPECT_NEAR(m->geom_rbound[geom], 2 * Vec3(kBoxHalfX, kBoxHalfY, kBoxHalfZ).norm(), 1e-12);
+  const BoxPixels big = ProbeBoxPixels(render(), body);
+  EXPECT_GT(big.count, 2 * before.count);
+  EXPECT_GT(scene->revision(), revision);
+
+  // Pose: the box moves across the image.
+  scene->SetStaticBodyPose(body, kBoxLeft + Vec3(0, -0.25, 0), Quat::Identity());
+  const BoxPixels moved = ProbeBoxPixels(render(), body);
+  EXPECT_GT((moved.centroid - big.centroid).norm(), 5.0);
+
+  // Friction and mass read back; inertia scales with the mass.
+  scene->SetGeomFriction(geom, Vec3(0.3, 0.01, 0.001));
+  EXPECT_DOUBLE_EQ(m->geom_friction[3 * geom], 0.3);
+  const double mass = m->body_mass[body], inertia = m->body_inertia[3 * body];
+  scene->SetBodyMass(body, 2 * mass);
+  EXPECT_DOUBLE_EQ(m->body_mass[body], 2 * mass);
+  EXPECT_NEAR(m->body_inertia[3 * body], 2 * inertia, 1e-15);
+
+  // Light: a darker light gives a darker image.
+  ASSERT_GT(m->nlight, 0);
+  const double bright = MeanBrightness(render());
+  for (int l = 0; l < m->nlight; ++l) scene->SetLightDiffuse(l, {0.05, 0.05, 0.05});
+  EXPECT_LT(MeanBrightness(render()), bright - 5);
+
+  // Camera pose: the extrinsics follow the camera.
+  const int cam = scene->CameraId("front");
+  const Vec3 cam_pos(m->cam_pos[3 * cam], m->cam_pos[3 * cam + 1], m->cam_pos[3 * cam + 2]);
+  const Quat cam_quat(m->cam_quat[4 * cam], m->cam_quat[4 * cam + 1], m->cam_quat[4 * cam + 2],
+                      m->cam_quat[4 * cam + 3]);
+  scene->SetCameraPose(cam, cam_pos + Vec3(0, 0.1, 0), cam_quat);
+  const CameraFrame shifted = render();
+  EXPECT_NEAR(
+      (shifted.camera.extrinsics.topRightCorner<3, 1>() - compiled.camera.extrinsics.topRightCorner<3, 1>()).norm(),
+      0.1, 1e-9);
+
+  // Material: a geom shown with a material takes the material's colour.
+  if (m->nmat > 0) {
+    scene->SetMaterialRgba(0, {0.0, 1.0, 0.0, 1});
+    scene->SetGeomMaterial(geom, 0);
+    EXPECT_EQ(m->geom_matid[geom], 0);
+  }
+
+  // Bad ids and values are refused with what was wrong.
+  EXPECT_THROW(scene->SetGeomRgba(m->ngeom, {1, 1, 1, 1}), std::out_of_range);
+  EXPECT_THROW(scene->SetBodyMass(body, -1.0), std::invalid_argument);
+  EXPECT_THROW(scene->SetStaticBodyPose(0, Vec3(NAN, 0, 0), Quat::Identity()), std::invalid_argument);
+
+  // Restored: the same model values and the same image, bit for bit.
+  scene->RestoreCompiled();
+  EXPECT_DOUBLE_EQ(m->body_mass[body], mass);
+  EXPECT_DOUBLE_EQ(m->geom_size[3 * geom], kBoxHalfX);
+  const CameraFrame restored = render();
+  EXPECT_EQ(restored.rgb, compiled.rgb);
+  EXPECT_EQ(restored.depth, compiled.depth);
+  EXPECT_EQ(restored.mask, compiled.mask);
+}
+
+}  // namespace
+}  // namespace mjbench::sim

@@ -12,9 +12,17 @@ namespace {
 
 // Swaps two static bodies' model poses (the squares are children of the task base).
 void SwapPlaces(TaskWorld& world, const std::string& a, const std::string& b) {
-  mjModel* m = world.scene().mutable_model();
-  const int ia = world.scene().BodyId(a), ib = world.scene().BodyId(b);
-  for (int k = 0; k < 3; ++k) std::swap(m->body_pos[3 * ia + k], m->body_pos[3 * ib + k]);
+  sim::Scene& scene = world.scene();
+  const int ia = scene.BodyId(a), ib = scene.BodyId(b);
+  auto pose = [&](int body) {
+    const mjtNum* p = scene.model()->body_pos + 3 * body;
+    const mjtNum* q = scene.model()->body_quat + 4 * body;
+    return std::make_pair(sim::Vec3(p[0], p[1], p[2]), sim::Quat(q[0], q[1], q[2], q[3]));
+  };
+  const auto [pa, qa] = pose(ia);
+  const auto [pb, qb] = pose(ib);
+  scene.SetStaticBodyPose(ia, pb, qb);
+  scene.SetStaticBodyPose(ib, pa, qa);
   world.sim().Forward();
 }
 
