@@ -1,5 +1,5 @@
 // close_jar: put the lid lying on the table onto the jar of the named colour; the other jar has
-// another colour. RLBench's close_jar (rlbench.md 2, #7).
+// another colour. RLBench's close_jar task (rlbench/tasks/close_jar.py in RLBench's repository).
 //
 // Success: the lid is detected in a volume just above the target jar's mouth and nothing is
 // grasped. RLBench's condition is NothingGrasped + DetectedCondition(lid, success), with the
@@ -15,15 +15,17 @@
 #include <cmath>
 
 #include "tasks/colors.h"
-#include "tasks/pick_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/grasp.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
-using pick::Hidden;
-using pick::Part;
-using pick::Visual;
+using parts::Box;
+using parts::CollisionOnly;
+using parts::Cylinder;
+using parts::VisualShell;
 
 // Jar: a body cylinder with a narrower neck on top; the dark disc makes the mouth look open.
 constexpr double kJarRadius = 0.035;
@@ -50,7 +52,6 @@ const sim::Rgba kMouthColor = {0.06, 0.06, 0.06, 1};
 class CloseJar : public Task {
  public:
   std::string name() const override { return "close_jar"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return static_cast<int>(kColors.size()); }
   std::pair<double, double> base_rotation_bounds() const override { return {-0.6 * M_PI, 0.6 * M_PI}; }
 
@@ -73,36 +74,48 @@ class CloseJar : public Task {
       jar.name = n;
       jar.pos = sim::Vec3(0.0, j == 0 ? -kJarY : kJarY, 0.0);
       const sim::Rgba white = {1, 1, 1, 1};  // recoloured per episode
-      jar.geoms.push_back(Visual(Part(n + "_body", sim::GeomType::kCylinder, sim::Vec3(kJarRadius, kJarBodyHeight / 2, 0),
-                                      sim::Vec3(0, 0, kJarBodyHeight / 2), white)));
-      jar.geoms.push_back(Visual(Part(n + "_neck", sim::GeomType::kCylinder, sim::Vec3(kNeckRadius, kNeckHeight / 2, 0),
-                                      sim::Vec3(0, 0, kJarBodyHeight + kNeckHeight / 2), white)));
+      jar.geoms.push_back(VisualShell(Cylinder({.name = n + "_body",
+                                                .radius = kJarRadius,
+                                                .half_length = kJarBodyHeight / 2,
+                                                .pos = {0, 0, kJarBodyHeight / 2},
+                                                .rgba = white})));
+      jar.geoms.push_back(VisualShell(Cylinder({.name = n + "_neck",
+                                                .radius = kNeckRadius,
+                                                .half_length = kNeckHeight / 2,
+                                                .pos = {0, 0, kJarBodyHeight + kNeckHeight / 2},
+                                                .rgba = white})));
       // The open mouth: a dark disc on the neck.
-      jar.geoms.push_back(Visual(Part(n + "_mouth", sim::GeomType::kCylinder, sim::Vec3(kNeckRadius - 0.005, 0.0008, 0),
-                                      sim::Vec3(0, 0, kMouthZ), kMouthColor)));
-      jar.geoms.push_back(Hidden(Part(n + "_body_box", sim::GeomType::kBox, sim::Vec3(0.028, 0.028, kJarBodyHeight / 2),
-                                      sim::Vec3(0, 0, kJarBodyHeight / 2), white)));
-      jar.geoms.push_back(Hidden(Part(n + "_neck_box", sim::GeomType::kBox, sim::Vec3(0.022, 0.022, kNeckHeight / 2),
-                                      sim::Vec3(0, 0, kJarBodyHeight + kNeckHeight / 2), white)));
+      jar.geoms.push_back(VisualShell(Cylinder({.name = n + "_mouth",
+                                                .radius = kNeckRadius - 0.005,
+                                                .half_length = 0.0008,
+                                                .pos = {0, 0, kMouthZ},
+                                                .rgba = kMouthColor})));
+      jar.geoms.push_back(CollisionOnly(Box({.name = n + "_body_box",
+                                             .half = {0.028, 0.028, kJarBodyHeight / 2},
+                                             .pos = {0, 0, kJarBodyHeight / 2},
+                                             .rgba = white})));
+      jar.geoms.push_back(CollisionOnly(Box({.name = n + "_neck_box",
+                                             .half = {0.022, 0.022, kNeckHeight / 2},
+                                             .pos = {0, 0, kJarBodyHeight + kNeckHeight / 2},
+                                             .rgba = white})));
       base.children.push_back(jar);
     }
 
     sim::Body lid;
     lid.name = "lid";
     lid.joints.push_back(sim::FreeJoint("lid_free"));
-    sim::Geom disc = Visual(Part("lid_disc", sim::GeomType::kCylinder, sim::Vec3(kLidRadius, kLidHalfHeight, 0),
-                                 sim::Vec3::Zero(), {0.42, 0.42, 0.45, 1}));
-    disc.mass = 0.001;
-    lid.geoms.push_back(disc);
+    const sim::Rgba lid_grey = {0.42, 0.42, 0.45, 1};
+    lid.geoms.push_back(VisualShell(Cylinder(
+        {.name = "lid_disc", .radius = kLidRadius, .half_length = kLidHalfHeight, .rgba = lid_grey, .mass = 0.001})));
     // A lighter top face, so the lid reads as a cap from above.
-    sim::Geom top = Visual(Part("lid_top", sim::GeomType::kCylinder, sim::Vec3(kLidRadius - 0.004, 0.0008, 0),
-                                sim::Vec3(0, 0, kLidHalfHeight), {0.65, 0.65, 0.68, 1}));
-    top.mass = 0.001;
-    lid.geoms.push_back(top);
-    sim::Geom box = Hidden(Part("lid_box", sim::GeomType::kBox, sim::Vec3(kLidBoxHalf, kLidBoxHalf, kLidHalfHeight),
-                                sim::Vec3::Zero(), {0.42, 0.42, 0.45, 1}));
-    box.mass = kLidMass;
-    lid.geoms.push_back(box);
+    lid.geoms.push_back(VisualShell(Cylinder({.name = "lid_top",
+                                              .radius = kLidRadius - 0.004,
+                                              .half_length = 0.0008,
+                                              .pos = {0, 0, kLidHalfHeight},
+                                              .rgba = {0.65, 0.65, 0.68, 1},
+                                              .mass = 0.001})));
+    lid.geoms.push_back(CollisionOnly(Box(
+        {.name = "lid_box", .half = {kLidBoxHalf, kLidBoxHalf, kLidHalfHeight}, .rgba = lid_grey, .mass = kLidMass})));
     builder.AddBody(lid);
     builder.AddGraspable("lid");
   }
@@ -130,7 +143,7 @@ class CloseJar : public Task {
     // Just above the table: MuJoCo 2.2's box-box test can report a metre-deep contact for a box
     // exactly touching the table at some yaws, which would launch the lid.
     p.z() = sim::TableGeometry::kTopZ + kLidHalfHeight + 0.0005;
-    e.PlaceFree("lid", p, sim::Quat(Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), sim::Vec3::UnitZ())));
+    e.PlaceFree("lid", p, parts::Yaw(rng.Uniform(-M_PI, M_PI)));
   }
 
   ConditionPtr Success(const Episode& e) const override {
@@ -149,9 +162,10 @@ class CloseJar : public Task {
     // stays clear of the jars (they stand higher than the hand's underside).
     const sim::Vec3 x = lid_pose.orientation * sim::Vec3::UnitX();
     const double square = std::remainder(std::atan2(x.y(), x.x()), M_PI / 2);
-    std::vector<pick::Column> jars;
+    std::vector<parts::Column> jars;
     for (const char* j : kJars) jars.push_back({e.BodyPose(j).position, kJarRadius});
-    const sim::Quat down = TopDownGrasp(pick::ClearestGraspYaw(lid, {square, std::remainder(square + M_PI / 2, M_PI)}, jars));
+    const sim::Quat down =
+        TopDownGrasp(parts::ClearestGraspYaw(lid, {square, std::remainder(square + M_PI / 2, M_PI)}, jars));
     const double grasp_z = std::max(lid.z(), table + kGraspAboveTable);
     const double hold = grasp_z - lid.z();  // tool above the lid's centre while carrying it
     const double over_jar = table + kMouthZ + kLidHalfHeight + hold;

@@ -24,7 +24,9 @@ class JointMovedCondition : public Condition {
   bool Met(const sim::Simulation& sim) override {
     return adr_ >= 0 && std::abs(sim.data()->qpos[adr_] - start_) > threshold_;
   }
-  std::string Describe() const override { return "joint " + joint_ + " moved by more than " + std::to_string(threshold_); }
+  std::string Describe() const override {
+    return "joint " + joint_ + " moved by more than " + std::to_string(threshold_);
+  }
 
  private:
   std::string joint_;
@@ -47,7 +49,8 @@ class DetectedCondition : public Condition {
     return (inside >= n_) != negated_;
   }
   std::string Describe() const override {
-    std::string what = bodies_.size() == 1 ? bodies_[0] : std::to_string(n_) + " of " + std::to_string(bodies_.size()) + " bodies";
+    std::string what =
+        bodies_.size() == 1 ? bodies_[0] : std::to_string(n_) + " of " + std::to_string(bodies_.size()) + " bodies";
     return what + (negated_ ? " not" : "") + " inside a volume of " + volume_.body;
   }
 
@@ -157,6 +160,8 @@ ConditionPtr Grasped(const std::string& body) { return std::make_shared<GraspedC
 ConditionPtr AllOf(std::vector<ConditionPtr> conditions, bool order_matters) {
   return std::make_shared<AllOfCondition>(std::move(conditions), order_matters);
 }
-ConditionPtr AnyOf(std::vector<ConditionPtr> conditions) { return std::make_shared<AnyOfCondition>(std::move(conditions)); }
+ConditionPtr AnyOf(std::vector<ConditionPtr> conditions) {
+  return std::make_shared<AnyOfCondition>(std::move(conditions));
+}
 
 }  // namespace mjbench::tasks

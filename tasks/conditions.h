@@ -1,4 +1,4 @@
-// Success conditions as small composable pieces, mirroring RLBench's (rlbench.md 0):
+// Success conditions as small composable pieces, mirroring RLBench's (rlbench/backend/conditions.py):
 // JointCondition, DetectedCondition, DetectedSeveralCondition, NothingGrasped, GraspedCondition,
 // ConditionSet (optionally ordered) and OrConditions.
 //

@@ -36,7 +36,8 @@ class Handle {
 void Quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 Handle Group(hid_t parent, const std::string& name) {
-  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "cannot create group " + name);
+  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                "cannot create group " + name);
 }
 Handle OpenGroup(hid_t parent, const std::string& name, const std::string& file) {
   return Handle(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), H5Gclose, "'" + file + "' has no group '" + name + "'");
@@ -44,12 +45,15 @@ Handle OpenGroup(hid_t parent, const std::string& name, const std::string& file)
 
 void Write(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims, const void* data) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "dataspace " + name);
-  Handle set(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "create " + name);
-  if (H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) throw std::runtime_error("HDF5: cannot write " + name);
+  Handle set(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+             "create " + name);
+  if (H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    throw std::runtime_error("HDF5: cannot write " + name);
 }
 
 template <class T>
-std::vector<T> Read(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t>* dims_out, const std::string& file) {
+std::vector<T> Read(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t>* dims_out,
+                    const std::string& file) {
   Handle set(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose, "'" + file + "' has no dataset '" + name + "'");
   Handle space(H5Dget_space(set), H5Sclose, "dataspace of " + name);
   const int rank = H5Sget_simple_extent_ndims(space);
@@ -103,7 +107,8 @@ std::vector<std::string> ReadStrings(hid_t loc, const std::string& name, const s
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
   H5Tset_size(type, H5T_VARIABLE);
   std::vector<char*> p(static_cast<size_t>(n), nullptr);
-  if (H5Aread(attr, type, p.data()) < 0) throw std::runtime_error("'" + file + "': attribute '" + name + "' is not text");
+  if (H5Aread(attr, type, p.data()) < 0)
+    throw std::runtime_error("'" + file + "': attribute '" + name + "' is not text");
   std::vector<std::string> out;
   for (char* s : p) {
     out.emplace_back(s ? s : "");
@@ -128,7 +133,8 @@ void WriteLowDim(hid_t loc, const std::vector<sim::LowDimState>& states) {
     for (int i = 0; i < s.joint_positions.size(); ++i) q.push_back(s.joint_positions[i]);
     for (int i = 0; i < s.joint_velocities.size(); ++i) qd.push_back(s.joint_velocities[i]);
     const sim::Quat& o = s.gripper_orientation;
-    for (double v : {s.gripper_position.x(), s.gripper_position.y(), s.gripper_position.z(), o.x(), o.y(), o.z(), o.w()}) {
+    for (double v :
+         {s.gripper_position.x(), s.gripper_position.y(), s.gripper_position.z(), o.x(), o.y(), o.z(), o.w()}) {
       pose.push_back(v);
     }
     open.push_back(s.gripper_open ? 1.0 : 0.0);
@@ -180,7 +186,8 @@ void WriteDemo(const std::string& path, const Demo& demo) {
   }
   const std::string tmp = path + ".tmp";
   {
-    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "cannot create '" + tmp + "'");
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                "cannot create '" + tmp + "'");
     StringAttribute(file, "task", demo.task);
     StringAttribute(file, "split", demo.split);
     StringAttribute(file, "mjbench_version", kVersion);
@@ -282,7 +289,8 @@ Demo ReadDemo(const std::string& path) {
     const auto points = Read<float>(g, "points", H5T_NATIVE_FLOAT, nullptr, path);
     const auto intr = Read<double>(g, "intrinsics", H5T_NATIVE_DOUBLE, nullptr, path);
     const auto extr = Read<double>(g, "extrinsics", H5T_NATIVE_DOUBLE, nullptr, path);
-    if (rd.size() != 4 || rd[0] != times.size()) throw std::runtime_error("'" + path + "': " + name + "/rgb has the wrong shape");
+    if (rd.size() != 4 || rd[0] != times.size())
+      throw std::runtime_error("'" + path + "': " + name + "/rgb has the wrong shape");
     const size_t h = rd[1], w = rd[2], px = h * w;
     for (size_t i = 0; i < times.size(); ++i) {
       sim::CameraFrame f;
@@ -310,7 +318,8 @@ Demo ReadDemo(const std::string& path) {
   d.dense_time = Read<double>(dense, "time", H5T_NATIVE_DOUBLE, nullptr, path);
   d.dense = ReadLowDim(dense, path);
   d.keyframe_ticks = Read<int>(dense, "keyframe_ticks", H5T_NATIVE_INT, nullptr, path);
-  if (d.keyframes.size() != d.actions.size() + 1) throw std::runtime_error("'" + path + "': keyframe and action counts disagree");
+  if (d.keyframes.size() != d.actions.size() + 1)
+    throw std::runtime_error("'" + path + "': keyframe and action counts disagree");
   return d;
 }
 

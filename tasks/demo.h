@@ -1,5 +1,6 @@
 // Expert demonstrations: recording through the planner, the HDF5 file format, and PerAct's
-// keyframe discovery on the dense trajectory (rlbench.md 5.1).
+// keyframe discovery on the dense trajectory (keypoint_discovery in helpers/demo_loading_utils.py
+// of PerAct's repository).
 //
 // File layout (one episode per file; all arrays row-major, K actions, K+1 keyframe observations):
 //   attributes  task, split (strings), variation (int), seed (uint64), mjbench_version,
@@ -55,9 +56,9 @@ std::vector<int> DiscoverKeyframes(const std::vector<sim::LowDimState>& dense);
 
 struct DemoAttempt {
   bool success = false;
-  uint64_t seed = 0;     // the seed of the successful (or last) attempt
+  uint64_t seed = 0;  // the seed of the successful (or last) attempt
   int attempts = 0;
-  std::string failure;   // the last failure's reason
+  std::string failure;  // the last failure's reason
 };
 
 // Runs the expert on (variation, seed) and records it; on failure retries with new placements

@@ -1,14 +1,14 @@
 // meat_off_grill: take the chicken leg or the steak off the grill and set it down on the table
-// beside the grill. RLBench's meat_off_grill (rlbench.md 2, #4): 2 variations, success
-// NothingGrasped + DetectedCondition(meat, success) with the success volume on the table beside
-// the grill.
+// beside the grill. RLBench's meat_off_grill task (rlbench/tasks/meat_off_grill.py in RLBench's
+// repository; one of PerAct's 18 tasks): 2 variations, success NothingGrasped +
+// DetectedCondition(meat, success) with the success volume on the table beside the grill.
 //
 // Simplified: RLBench's grill is a mesh with a lid; ours is a firebox on four legs with a grate
 // of bars on top (no lid), and the meats are composed of primitives: the chicken leg is a meaty
 // capsule with a round end and a bone, the steak a flattened ellipsoid with grill marks.
 #include <cmath>
 
-#include "tasks/pick_parts.h"
+#include "tasks/parts/geometry.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -35,11 +35,13 @@ constexpr double kMinReach = 0.32;  // from the robot's base to the meat and to 
 
 const char* kMeats[] = {"chicken", "steak"};
 
-using pick::Part;
-using pick::Visual;
+using parts::Box;
+using parts::Capsule;
+using parts::Cylinder;
+using parts::Sphere;
 
 // A capsule or cylinder lying along the body's y axis.
-const sim::Quat kAlongY(Eigen::AngleAxisd(M_PI / 2, sim::Vec3::UnitX()));
+const sim::Quat kAlongY = parts::AxisAngle(sim::Vec3::UnitX(), M_PI / 2);
 
 sim::Body Chicken() {
   // A drumstick lying along its y axis, origin under its middle on the surface it rests on.
@@ -48,17 +50,26 @@ sim::Body Chicken() {
   sim::Body b;
   b.name = "chicken";
   b.joints.push_back(sim::FreeJoint("chicken_free"));
-  sim::Geom thigh = Part("chicken_meat", sim::GeomType::kCapsule, sim::Vec3(0.02, 0.025, 0), sim::Vec3(0, -0.005, 0.02), meat);
-  thigh.quat = kAlongY;
-  thigh.mass = 0.7 * kMeatMass;
-  sim::Geom bulb = Part("chicken_bulb", sim::GeomType::kSphere, sim::Vec3(0.026, 0, 0), sim::Vec3(0, -0.035, 0.026), meat);
-  bulb.mass = 0.2 * kMeatMass;
-  sim::Geom shaft = Part("chicken_bone", sim::GeomType::kCapsule, sim::Vec3(0.007, 0.018, 0), sim::Vec3(0, 0.04, 0.016), bone);
-  shaft.quat = kAlongY;
-  shaft.mass = 0.05 * kMeatMass;
-  sim::Geom knob = Part("chicken_knob", sim::GeomType::kSphere, sim::Vec3(0.011, 0, 0), sim::Vec3(0, 0.062, 0.011), bone);
-  knob.mass = 0.05 * kMeatMass;
-  b.geoms = {thigh, bulb, shaft, knob};
+  b.geoms = {
+      Capsule({.name = "chicken_meat",
+               .radius = 0.02,
+               .half_length = 0.025,
+               .pos = {0, -0.005, 0.02},
+               .quat = kAlongY,
+               .rgba = meat,
+               .mass = 0.7 * kMeatMass}),
+      Sphere(
+          {.name = "chicken_bulb", .radius = 0.026, .pos = {0, -0.035, 0.026}, .rgba = meat, .mass = 0.2 * kMeatMass}),
+      Capsule({.name = "chicken_bone",
+               .radius = 0.007,
+               .half_length = 0.018,
+               .pos = {0, 0.04, 0.016},
+               .quat = kAlongY,
+               .rgba = bone,
+               .mass = 0.05 * kMeatMass}),
+      Sphere(
+          {.name = "chicken_knob", .radius = 0.011, .pos = {0, 0.062, 0.011}, .rgba = bone, .mass = 0.05 * kMeatMass}),
+  };
   return b;
 }
 
@@ -69,21 +80,21 @@ sim::Body Steak() {
   b.joints.push_back(sim::FreeJoint("steak_free"));
   // MuJoCo 2.2 finds one contact point between an ellipsoid and a box, so a resting ellipsoid
   // rocks: the steak touches things with a hidden box inside the ellipsoid that is seen.
-  sim::Geom slab = Visual(Part("steak_meat", sim::GeomType::kEllipsoid, sim::Vec3(0.05, 0.03, 0.014),
-                               sim::Vec3(0, 0, 0.014), {0.58, 0.22, 0.18, 1}));
-  slab.mass = 0.001;
-  b.geoms.push_back(slab);
-  sim::Geom core = Part("steak_box", sim::GeomType::kBox, sim::Vec3(0.038, 0.022, 0.011), sim::Vec3(0, 0, 0.011),
-                        {0.58, 0.22, 0.18, 1});
-  core = pick::Hidden(core);
-  core.mass = kMeatMass;
-  b.geoms.push_back(core);
+  const sim::Rgba red_meat = {0.58, 0.22, 0.18, 1};
+  b.geoms.push_back(parts::VisualShell(parts::Ellipsoid(
+      {.name = "steak_meat", .radii = {0.05, 0.03, 0.014}, .pos = {0, 0, 0.014}, .rgba = red_meat, .mass = 0.001})));
+  b.geoms.push_back(parts::CollisionOnly(Box({.name = "steak_box",
+                                              .half = {0.038, 0.022, 0.011},
+                                              .pos = {0, 0, 0.011},
+                                              .rgba = red_meat,
+                                              .mass = kMeatMass})));
   // Grill marks across the top (visual only).
   for (int k = -1; k <= 1; ++k) {
-    sim::Geom mark = Visual(Part("steak_mark" + std::to_string(k + 1), sim::GeomType::kBox, sim::Vec3(0.004, 0.022, 0.001),
-                                 sim::Vec3(0.022 * k, 0, 0.0272), {0.25, 0.08, 0.05, 1}));
-    mark.mass = 0.0001;
-    b.geoms.push_back(mark);
+    b.geoms.push_back(parts::VisualShell(Box({.name = "steak_mark" + std::to_string(k + 1),
+                                              .half = {0.004, 0.022, 0.001},
+                                              .pos = {0.022 * k, 0, 0.0272},
+                                              .rgba = {0.25, 0.08, 0.05, 1},
+                                              .mass = 0.0001})));
   }
   return b;
 }
@@ -91,7 +102,6 @@ sim::Body Steak() {
 class MeatOffGrill : public Task {
  public:
   std::string name() const override { return "meat_off_grill"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 2; }
 
   std::vector<std::string> Instructions(int variation) const override {
@@ -110,23 +120,34 @@ class MeatOffGrill : public Task {
     for (int i = 0; i < 4; ++i) {
       const double x = (i % 2 ? 1 : -1) * (kBoxHalfX - 0.015);
       const double y = (i / 2 ? 1 : -1) * (kBoxHalfY - 0.015);
-      grill.geoms.push_back(Part("grill_leg" + std::to_string(i), sim::GeomType::kCylinder, sim::Vec3(0.009, kLegHeight / 2, 0),
-                                 sim::Vec3(x, y, kLegHeight / 2), steel));
+      grill.geoms.push_back(Cylinder({.name = "grill_leg" + std::to_string(i),
+                                      .radius = 0.009,
+                                      .half_length = kLegHeight / 2,
+                                      .pos = {x, y, kLegHeight / 2},
+                                      .rgba = steel}));
     }
-    grill.geoms.push_back(Part("grill_box", sim::GeomType::kBox, sim::Vec3(kBoxHalfX, kBoxHalfY, kBoxHalfZ),
-                               sim::Vec3(0, 0, kLegHeight + kBoxHalfZ), metal));
+    grill.geoms.push_back(Box({.name = "grill_box",
+                               .half = {kBoxHalfX, kBoxHalfY, kBoxHalfZ},
+                               .pos = {0, 0, kLegHeight + kBoxHalfZ},
+                               .rgba = metal}));
     // The glowing bed under the grate (visual only) and the bars across it.
-    grill.geoms.push_back(Visual(Part("grill_coals", sim::GeomType::kBox, sim::Vec3(kBoxHalfX - 0.012, kBoxHalfY - 0.012, 0.0008),
-                                      sim::Vec3(0, 0, kBoxTop), {0.28, 0.09, 0.05, 1})));
+    grill.geoms.push_back(parts::VisualShell(Box({.name = "grill_coals",
+                                                  .half = {kBoxHalfX - 0.012, kBoxHalfY - 0.012, 0.0008},
+                                                  .pos = {0, 0, kBoxTop},
+                                                  .rgba = {0.28, 0.09, 0.05, 1}})));
     for (int k = 0; k < 7; ++k) {
       const double y = -0.06 + 0.02 * k;
-      grill.geoms.push_back(Part("grill_bar" + std::to_string(k), sim::GeomType::kBox, sim::Vec3(kBoxHalfX - 0.005, 0.003, kBarHalfZ),
-                                 sim::Vec3(0, y, kBoxTop + kBarHalfZ), steel));
+      grill.geoms.push_back(Box({.name = "grill_bar" + std::to_string(k),
+                                 .half = {kBoxHalfX - 0.005, 0.003, kBarHalfZ},
+                                 .pos = {0, y, kBoxTop + kBarHalfZ},
+                                 .rgba = steel}));
     }
     // Side handles.
     for (int s : {-1, 1}) {
-      grill.geoms.push_back(Part(std::string("grill_handle") + (s < 0 ? "0" : "1"), sim::GeomType::kBox, sim::Vec3(0.012, 0.03, 0.006),
-                                 sim::Vec3(s * (kBoxHalfX + 0.012), 0, kBoxTop - 0.012), metal));
+      grill.geoms.push_back(Box({.name = std::string("grill_handle") + (s < 0 ? "0" : "1"),
+                                 .half = {0.012, 0.03, 0.006},
+                                 .pos = {s * (kBoxHalfX + 0.012), 0, kBoxTop - 0.012},
+                                 .rgba = metal}));
     }
     base.children.push_back(grill);
 

@@ -1,7 +1,7 @@
 // open_drawer: pull the named drawer (bottom, middle or top) of a three-drawer cabinet open.
 // RLBench's open_drawer: success is the drawer's joint extended by more than 0.15 m; the base
 // turns by at most pi/8 so the handles stay within the Panda's reach.
-#include "tasks/drawer_parts.h"
+#include "tasks/parts/drawer_unit.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -10,7 +10,6 @@ namespace {
 class OpenDrawer : public Task {
  public:
   std::string name() const override { return "open_drawer"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 3; }
 
   std::vector<std::string> Instructions(int variation) const override {
@@ -29,9 +28,7 @@ class OpenDrawer : public Task {
 
   void InitEpisode(Episode& e, sim::Rng&) const override { drawer::InitDrawerUnit(e); }
 
-  ConditionPtr Success(const Episode& e) const override {
-    return JointMoved(drawer::DrawerJoint(e.variation()), 0.15);
-  }
+  ConditionPtr Success(const Episode& e) const override { return JointMoved(drawer::DrawerJoint(e.variation()), 0.15); }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
     return drawer::PullOpen(e, e.variation(), 0.18);

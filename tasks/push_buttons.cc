@@ -13,7 +13,9 @@
 #include <cmath>
 
 #include "tasks/colors.h"
-#include "tasks/push_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/hand.h"
+#include "tasks/parts/reach.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -26,7 +28,6 @@ constexpr double kPlateRadius = 0.026;
 constexpr double kPlateHeight = 0.012;
 constexpr double kTravel = 0.012;                       // how far the plate can sink into the base
 constexpr double kPress = 0.006;                        // how far the expert pushes it
-constexpr double kFingertip = 0.013;                    // tool point above the fingertips
 constexpr double kMinDistance = 0.1;                    // RLBench's SpawnBoundary min_distance
 constexpr double kBoundaryX = 0.12, kBoundaryY = 0.15;  // half sizes of the spawn boundary
 
@@ -61,7 +62,6 @@ std::string Button(int k) { return "button" + std::to_string(k); }
 class PushButtons : public Task {
  public:
   std::string name() const override { return "push_buttons"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 50; }  // min(P(18, 3) * 3, 50)
   ColosseumObjects colosseum_objects() const override { return {{"button0", "button1", "button2"}, {}}; }
 
@@ -85,24 +85,30 @@ class PushButtons : public Task {
     for (int k = 0; k < kButtons; ++k) {
       sim::Body button;
       button.name = Button(k);
-      button.geoms.push_back(parts::Cylinder(Button(k) + "_base", kBaseRadius, kBaseHeight / 2,
-                                             sim::Vec3(0, 0, kBaseHeight / 2), {0.5, 0.5, 0.5, 1}));
+      button.geoms.push_back(parts::Cylinder({.name = Button(k) + "_base",
+                                              .radius = kBaseRadius,
+                                              .half_length = kBaseHeight / 2,
+                                              .pos = {0, 0, kBaseHeight / 2},
+                                              .rgba = {0.5, 0.5, 0.5, 1}}));
       sim::Body plate;
       plate.name = Button(k) + "_plate";
       plate.pos = sim::Vec3(0, 0, kBaseHeight);
-      sim::Joint j;
-      j.name = Button(k) + "_joint";
-      j.type = sim::JointType::kSlide;
-      j.axis = sim::Vec3::UnitZ();
-      j.range = std::array<double, 2>{-kTravel, 0.0};
-      j.damping = 0.5;
-      j.stiffness = 15.0;
-      j.springref = 0.03;  // preloaded against the upper stop (0.45 N, twice the plate weight)
-      plate.joints.push_back(j);
-      sim::Geom g =
-          parts::Cylinder(Button(k) + "_top", kPlateRadius, kPlateHeight / 2, sim::Vec3(0, 0, kPlateHeight / 2), red);
-      g.mass = 0.02;
-      plate.geoms.push_back(g);
+      // A spring preloaded against the upper stop: its rest position (springref) lies above the
+      // joint's range, so the plate sits up with a force (0.45 N, twice its weight) and a press
+      // has to overcome it, like a real button.
+      plate.joints.push_back(sim::Joint{.name = Button(k) + "_joint",
+                                        .type = sim::JointType::kSlide,
+                                        .axis = sim::Vec3::UnitZ(),
+                                        .range = std::array<double, 2>{-kTravel, 0.0},
+                                        .damping = 0.5,
+                                        .stiffness = 15.0,
+                                        .springref = 0.03});
+      plate.geoms.push_back(parts::Cylinder({.name = Button(k) + "_top",
+                                             .radius = kPlateRadius,
+                                             .half_length = kPlateHeight / 2,
+                                             .pos = {0, 0, kPlateHeight / 2},
+                                             .rgba = red,
+                                             .mass = 0.02}));
       button.children.push_back(plate);
       base.children.push_back(button);
     }
@@ -141,7 +147,7 @@ class PushButtons : public Task {
     const sim::Quat down = TopDownGrasp(0.0);
     for (int k = 0; k < 1 + e.variation() % kButtons; ++k) {
       const sim::Vec3 top = e.BodyPose(Button(k) + "_plate").position + sim::Vec3(0, 0, kPlateHeight);
-      const sim::Vec3 press = top + sim::Vec3(0, 0, kFingertip - kPress);
+      const sim::Vec3 press = top + sim::Vec3(0, 0, parts::kToolAboveFingertips - kPress);
       out.push_back(Keyframe(press + sim::Vec3(0, 0, 0.08), down, false));
       out.push_back(Keyframe(press, down, false, true));
       out.push_back(Keyframe(press + sim::Vec3(0, 0, 0.08), down, false, true));

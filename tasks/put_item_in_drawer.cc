@@ -8,15 +8,16 @@
 // at the cabinet's top height (1.13 m) is out of the Panda's reach that far out.
 #include <cmath>
 
-#include "tasks/drawer_parts.h"
+#include "tasks/parts/drawer_unit.h"
+#include "tasks/parts/geometry.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
-constexpr double kHalf = 0.02;   // the block's half size
-constexpr double kPull = 0.20;   // how far the expert opens the drawer
-constexpr double kDropX = 0.07;  // drop point in the tray, from the drawer front
+constexpr double kHalf = 0.02;     // the block's half size
+constexpr double kPull = 0.20;     // how far the expert opens the drawer
+constexpr double kDropX = 0.07;    // drop point in the tray, from the drawer front
 constexpr double kDropGap = 0.03;  // the block's bottom above the tray floor when released
 
 // A top-down grasp yaw equivalent to `yaw` under the symmetry `period`, closest to 0.
@@ -25,7 +26,6 @@ double NearestYaw(double yaw, double period) { return yaw - period * std::round(
 class PutItemInDrawer : public Task {
  public:
   std::string name() const override { return "put_item_in_drawer"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 3; }
 
   std::vector<std::string> Instructions(int variation) const override {
@@ -44,13 +44,8 @@ class PutItemInDrawer : public Task {
     sim::Body item;
     item.name = "item";
     item.joints.push_back(sim::FreeJoint("item_free"));
-    sim::Geom g;
-    g.name = "item_geom";
-    g.type = sim::GeomType::kBox;
-    g.size = sim::Vec3::Constant(kHalf);
-    g.rgba = {0.85, 0.12, 0.10, 1.0};
-    g.mass = 0.1;
-    item.geoms.push_back(g);
+    item.geoms.push_back(parts::Box(
+        {.name = "item_geom", .half = sim::Vec3::Constant(kHalf), .rgba = {0.85, 0.12, 0.10, 1.0}, .mass = 0.1}));
     builder.AddBody(item);
     builder.AddGraspable("item");
   }
@@ -69,12 +64,10 @@ class PutItemInDrawer : public Task {
     constexpr double kVisible = 0.25;
     if (across(-side) >= kVisible && (across(side) < kVisible || world_y(-side) < world_y(side))) side = -side;
     const sim::Vec3 p = e.ToWorld(sim::Vec3(x, side * y, kHalf));
-    e.PlaceFree("item", p, sim::Quat(Eigen::AngleAxisd(e.base_yaw() + yaw, sim::Vec3::UnitZ())));
+    e.PlaceFree("item", p, parts::Yaw(e.base_yaw() + yaw));
   }
 
-  ConditionPtr Success(const Episode& e) const override {
-    return Detected("item", drawer::TrayVolume(e.variation()));
-  }
+  ConditionPtr Success(const Episode& e) const override { return Detected("item", drawer::TrayVolume(e.variation())); }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
     const int level = e.variation();

@@ -13,7 +13,8 @@
 #include <cmath>
 
 #include "tasks/colors.h"
-#include "tasks/push_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/reach.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -35,7 +36,6 @@ constexpr double kSlotAngles[] = {0.5 * M_PI, 0.75 * M_PI, M_PI, 1.25 * M_PI, 1.
 class ReachAndDrag : public Task {
  public:
   std::string name() const override { return "reach_and_drag"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10", "colosseum_20"}; }
   ColosseumObjects colosseum_objects() const override { return {{"stick", "cube"}, {"target"}}; }
   int variation_count() const override { return static_cast<int>(kColors.size()); }
 
@@ -52,26 +52,25 @@ class ReachAndDrag : public Task {
     for (const char* name : kSquares) {
       sim::Body s;
       s.name = name;
-      s.geoms.push_back(
-          parts::Visual(parts::Box(std::string(name) + "_geom", sim::Vec3(kSquareHalf, kSquareHalf, 0.0005),
-                                   sim::Vec3(0, 0, 0.0006), {1, 1, 1, 1})));
+      s.geoms.push_back(parts::VisualOnly(parts::Box({.name = std::string(name) + "_geom",
+                                                      .half = {kSquareHalf, kSquareHalf, 0.0005},
+                                                      .pos = {0, 0, 0.0006},
+                                                      .rgba = {1, 1, 1, 1}})));
       base.children.push_back(s);
     }
     sim::Body stick;
     stick.name = "stick";
     stick.joints.push_back(sim::FreeJoint("stick_joint"));
-    sim::Geom g = parts::Box("stick_geom", kStickHalf, sim::Vec3::Zero(), {0.55, 0.35, 0.17, 1});
-    g.mass = 0.1;
-    stick.geoms.push_back(g);
+    stick.geoms.push_back(
+        parts::Box({.name = "stick_geom", .half = kStickHalf, .rgba = {0.55, 0.35, 0.17, 1}, .mass = 0.1}));
     builder.AddBody(stick);
     builder.AddGraspable("stick");
 
     sim::Body cube;
     cube.name = "cube";
     cube.joints.push_back(sim::FreeJoint("cube_joint"));
-    sim::Geom c = parts::Box("cube_geom", sim::Vec3::Constant(kCubeHalf), sim::Vec3::Zero(), {0.2, 0.25, 0.3, 1});
-    c.mass = 0.1;
-    cube.geoms.push_back(c);
+    cube.geoms.push_back(parts::Box(
+        {.name = "cube_geom", .half = sim::Vec3::Constant(kCubeHalf), .rgba = {0.2, 0.25, 0.3, 1}, .mass = 0.1}));
     builder.AddBody(cube);
   }
 
@@ -89,10 +88,10 @@ class ReachAndDrag : public Task {
       const sim::Vec3 p = cube + kSquareDistance * sim::Vec3(std::cos(a), std::sin(a), 0);
       e.PlaceStatic(kSquares[k], p, sim::Quat::Identity());  // in the task base's frame
     }
-    e.PlaceFree("cube", e.ToWorld(sim::Vec3(cube.x(), cube.y(), kCubeHalf + parts::kDrop)),
+    e.PlaceFree("cube", e.ToWorld(sim::Vec3(cube.x(), cube.y(), kCubeHalf + parts::kRestGap)),
                 e.ToWorld(parts::Yaw(rng.Uniform(-0.2, 0.2))));
     // The stick on the free side, roughly across the base's x axis.
-    const sim::Vec3 stick(rng.Uniform(0.13, 0.17), rng.Uniform(-0.04, 0.04), kStickHalf.z() + parts::kDrop);
+    const sim::Vec3 stick(rng.Uniform(0.13, 0.17), rng.Uniform(-0.04, 0.04), kStickHalf.z() + parts::kRestGap);
     e.PlaceFree("stick", e.ToWorld(stick), e.ToWorld(parts::Yaw(M_PI / 2 + rng.Uniform(-0.3, 0.3))));
     e.sim().Forward();
     for (const planner::KeyframeAction& k : Expert(e)) parts::RequireReach(e, k.position);

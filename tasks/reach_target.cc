@@ -1,6 +1,7 @@
 // reach_target: touch the sphere of the named colour; two spheres of other colours distract.
 // RLBench's reach_target, and the worked example of tasks/README.md.
 #include "tasks/colors.h"
+#include "tasks/parts/geometry.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -12,12 +13,12 @@ const char* kSpheres[] = {"target", "distractor0", "distractor1"};
 class ReachTarget : public Task {
  public:
   std::string name() const override { return "reach_target"; }
-  std::vector<std::string> suites() const override { return {"example"}; }
   int variation_count() const override { return static_cast<int>(kColors.size()); }
 
   std::vector<std::string> Instructions(int variation) const override {
     const std::string c = kColors[variation].name;
-    return {"reach the " + c + " target", "touch the " + c + " ball with the panda gripper", "reach the " + c + " sphere"};
+    return {"reach the " + c + " target", "touch the " + c + " ball with the panda gripper",
+            "reach the " + c + " sphere"};
   }
 
   void Build(sim::SceneBuilder& builder, sim::Body&) const override {
@@ -25,12 +26,7 @@ class ReachTarget : public Task {
     for (const char* name : kSpheres) {
       sim::Body b;
       b.name = name;
-      sim::Geom g;
-      g.name = std::string(name) + "_geom";
-      g.type = sim::GeomType::kSphere;
-      g.size = sim::Vec3(kRadius, 0, 0);
-      g.contype = g.conaffinity = 0;
-      b.geoms.push_back(g);
+      b.geoms.push_back(parts::VisualOnly(parts::Sphere({.name = std::string(name) + "_geom", .radius = kRadius})));
       builder.AddBody(b);
     }
   }
@@ -53,7 +49,8 @@ class ReachTarget : public Task {
       sim::Vec3 p;
       for (int tries = 0;; ++tries) {
         if (tries > 100) throw PlacementError("spheres do not fit");
-        p = sim::Vec3(rng.Uniform(0.0, 0.45), rng.Uniform(-0.3, 0.3), sim::TableGeometry::kTopZ + rng.Uniform(0.1, 0.45));
+        p = sim::Vec3(rng.Uniform(0.0, 0.45), rng.Uniform(-0.3, 0.3),
+                      sim::TableGeometry::kTopZ + rng.Uniform(0.1, 0.45));
         bool far = true;
         for (const sim::Vec3& q : placed) far &= (p - q).norm() > 0.1;
         if (far) break;

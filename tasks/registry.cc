@@ -9,18 +9,18 @@ namespace mjbench::tasks {
 using TaskFactory = std::unique_ptr<Task> (*)();
 
 // One line per task: declares its factory and lists it.
-#define MJBENCH_TASKS(X) \
-  X(reach_target)        \
-  X(close_jar) \
-  X(meat_off_grill) \
-  X(stack_blocks) \
-  X(open_drawer)         \
-  X(push_buttons) \
+#define MJBENCH_TASKS(X)         \
+  X(reach_target)                \
+  X(close_jar)                   \
+  X(meat_off_grill)              \
+  X(stack_blocks)                \
+  X(open_drawer)                 \
+  X(push_buttons)                \
   X(slide_block_to_color_target) \
-  X(put_item_in_drawer)  \
-  X(turn_tap)            \
-  X(reach_and_drag) \
-  X(sweep_to_dustpan_of_size) \
+  X(put_item_in_drawer)          \
+  X(turn_tap)                    \
+  X(reach_and_drag)              \
+  X(sweep_to_dustpan_of_size)    \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
@@ -56,15 +56,6 @@ std::unique_ptr<Task> MakeTask(const std::string& name) {
   std::string valid;
   for (const std::string& n : TaskNames()) valid += (valid.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown task '" + name + "'; registered tasks: " + valid);
-}
-
-std::vector<std::string> TasksInSuite(const std::string& suite) {
-  std::vector<std::string> out;
-  for (const auto& [name, factory] : Registry()) {
-    const auto suites = factory()->suites();
-    if (std::find(suites.begin(), suites.end(), suite) != suites.end()) out.push_back(name);
-  }
-  return out;
 }
 
 }  // namespace mjbench::tasks

@@ -10,7 +10,9 @@
 // straight stroke.
 #include <cmath>
 
-#include "tasks/push_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/hand.h"
+#include "tasks/parts/reach.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -30,7 +32,6 @@ constexpr int kTargetCount = 4;
 const sim::Vec3 kBlockHalf(0.03, 0.03, 0.02);  // wide and low, so a push does not tip it
 constexpr double kTargetHalf = 0.045;          // the squares' half side
 constexpr double kTargetDistance = 0.16;       // block to square centre
-constexpr double kFingerHalf = 0.01;           // closed fingers' half depth along the push
 constexpr double kToolHeight = 0.02;           // tool point above the table while pushing
 constexpr double kClearance = 0.025;           // gap behind the block before the push
 
@@ -45,7 +46,6 @@ sim::Vec3 TargetDirection(int k) {
 class SlideBlockToColorTarget : public Task {
  public:
   std::string name() const override { return "slide_block_to_color_target"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return kTargetCount; }
   ColosseumObjects colosseum_objects() const override {
     return {{"block"}, {"target0", "target1", "target2", "target3"}};
@@ -64,21 +64,22 @@ class SlideBlockToColorTarget : public Task {
       sim::Body t;
       t.name = Target(k);
       t.pos = kTargetDistance * TargetDirection(k);
-      t.geoms.push_back(parts::Visual(parts::Box(Target(k) + "_geom", sim::Vec3(kTargetHalf, kTargetHalf, 0.0005),
-                                                 sim::Vec3(0, 0, 0.0006), kTargets[k].rgba)));
+      t.geoms.push_back(parts::VisualOnly(parts::Box({.name = Target(k) + "_geom",
+                                                      .half = {kTargetHalf, kTargetHalf, 0.0005},
+                                                      .pos = {0, 0, 0.0006},
+                                                      .rgba = kTargets[k].rgba})));
       base.children.push_back(t);
     }
     sim::Body block;
     block.name = "block";
     block.joints.push_back(sim::FreeJoint("block_joint"));
-    sim::Geom g = parts::Box("block_geom", kBlockHalf, sim::Vec3::Zero(), {0.75, 0.12, 0.1, 1});
-    g.mass = 0.1;
-    block.geoms.push_back(g);
+    block.geoms.push_back(
+        parts::Box({.name = "block_geom", .half = kBlockHalf, .rgba = {0.75, 0.12, 0.1, 1}, .mass = 0.1}));
     builder.AddBody(block);
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
-    const sim::Vec3 local(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), kBlockHalf.z() + parts::kDrop);
+    const sim::Vec3 local(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), kBlockHalf.z() + parts::kRestGap);
     const double yaw = rng.Uniform(-0.15, 0.15);
     e.PlaceFree("block", e.ToWorld(local), e.ToWorld(sim::Quat(parts::Yaw(yaw))));
     const Push p = PlanPush(e.ToWorld(local), e.ToWorld(kTargetDistance * TargetDirection(e.variation())));
@@ -110,7 +111,7 @@ class SlideBlockToColorTarget : public Task {
     Push p;
     // Tool x along the push, so the closed fingers meet the block with their wide side.
     p.orientation = TopDownGrasp(parts::SymmetricYaw(std::atan2(dir.y(), dir.x())));
-    const double behind = kBlockHalf.x() + kFingerHalf;
+    const double behind = kBlockHalf.x() + parts::kClosedFingerHalfDepth;
     p.start = block - (behind + kClearance) * dir;
     p.end = target - behind * dir;
     p.start.z() = p.end.z() = sim::TableGeometry::kTopZ + kToolHeight;

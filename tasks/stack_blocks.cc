@@ -1,7 +1,7 @@
 // stack_blocks: stack n blocks of the named colour on the green platform. RLBench's stack_blocks
-// (rlbench.md 2, #9): 60 variations = 20 colours x {2, 3, 4} blocks (colour i / 3, n = 2 + i % 3),
-// four blocks of the target colour and four distractors, success
-// DetectedSeveralCondition(targets, stack_blocks_success, n) + NothingGrasped.
+// (rlbench/tasks/stack_blocks.py in RLBench's repository): 60 variations = 20 colours x {2, 3, 4}
+// blocks (colour i / 3, n = 2 + i % 3), four blocks of the target colour and four distractors,
+// success DetectedSeveralCondition(targets, stack_blocks_success, n) + NothingGrasped.
 //
 // RLBench draws two distractor colours but indexes its colour list with the block's index / 4,
 // so all four distractors get the same colour; we do the same (one colour, never the target's).
@@ -15,21 +15,22 @@
 #include <cmath>
 
 #include "tasks/colors.h"
-#include "tasks/pick_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/grasp.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
 constexpr int kPerColour = 4;
-constexpr double kHalf = 0.0225;   // blocks are 4.5 cm cubes
+constexpr double kHalf = 0.0225;  // blocks are 4.5 cm cubes
 constexpr double kBlockMass = 0.1;
 constexpr double kPlatformHalf = 0.05;
 constexpr double kPlatformHalfZ = 0.002;
 constexpr double kPlatformTop = 2 * kPlatformHalfZ;
-constexpr double kSpawnHalf = 0.26;       // blocks within this square of the base frame...
-constexpr double kPlatformClear = 0.12;   // ...but away from the platform
-constexpr double kMinDistance = 0.1;      // RLBench's spawn min_distance
+constexpr double kSpawnHalf = 0.26;      // blocks within this square of the base frame...
+constexpr double kPlatformClear = 0.12;  // ...but away from the platform
+constexpr double kMinDistance = 0.1;     // RLBench's spawn min_distance
 // Where a top-down grasp on the table is comfortable for the arm: from its base, in metres.
 constexpr double kMinReach = 0.32;
 constexpr double kMaxReach = 0.7;
@@ -37,16 +38,15 @@ constexpr double kMaxReach = 0.7;
 // table (some yaws), which launches it: blocks start this far above the table instead.
 constexpr double kSpawnLift = 0.0005;
 constexpr double kApproach = 0.10;
-constexpr double kAboveStack = 0.06;      // carried block's clearance over the stack
-constexpr double kDropGap = 0.004;        // a block is let go this far above the one below
-constexpr double kStackRadius = 0.04;     // a stack's footprint, with room for its blocks' offsets
+constexpr double kAboveStack = 0.06;   // carried block's clearance over the stack
+constexpr double kDropGap = 0.004;     // a block is let go this far above the one below
+constexpr double kStackRadius = 0.04;  // a stack's footprint, with room for its blocks' offsets
 
 std::string Block(bool target, int k) { return (target ? "target_block" : "distractor_block") + std::to_string(k); }
 
 class StackBlocks : public Task {
  public:
   std::string name() const override { return "stack_blocks"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 3 * static_cast<int>(kColors.size()); }
   sim::Bounds base_region() const override {
     return {sim::Vec3(0.05, -0.12, sim::TableGeometry::kTopZ), sim::Vec3(0.3, 0.12, sim::TableGeometry::kTopZ)};
@@ -76,26 +76,23 @@ class StackBlocks : public Task {
   void Build(sim::SceneBuilder& builder, sim::Body& base) const override {
     sim::Body platform;
     platform.name = "stack_platform";
-    sim::Geom plate;
-    plate.name = "stack_platform_plate";
-    plate.type = sim::GeomType::kBox;
-    plate.size = sim::Vec3(kPlatformHalf, kPlatformHalf, kPlatformHalfZ);
-    plate.pos = sim::Vec3(0, 0, kPlatformHalfZ);
-    plate.rgba = {0.1, 0.65, 0.15, 1};
-    platform.geoms.push_back(plate);
+    platform.geoms.push_back(parts::Box({.name = "stack_platform_plate",
+                                         .half = {kPlatformHalf, kPlatformHalf, kPlatformHalfZ},
+                                         .pos = {0, 0, kPlatformHalfZ},
+                                         .rgba = {0.1, 0.65, 0.15, 1}}));
     base.children.push_back(platform);
 
     for (bool target : {true, false}) {
       for (int k = 0; k < kPerColour; ++k) {
         sim::Body b;
         b.name = Block(target, k);
+        // Compiled apart, in the air above the table: every episode places all eight, but the
+        // reset's first forward pass sees them where they were compiled, and eight cubes at one
+        // spot overflow MuJoCo's contact buffer (a warning, and a wasted collision pass).
+        b.pos = sim::Vec3(0.1 * k - 0.15, target ? -0.1 : 0.1, 1.6);
         b.joints.push_back(sim::FreeJoint(b.name + "_free"));
-        sim::Geom g;
-        g.name = b.name + "_geom";
-        g.type = sim::GeomType::kBox;
-        g.size = sim::Vec3::Constant(kHalf);
-        g.mass = kBlockMass;
-        b.geoms.push_back(g);
+        b.geoms.push_back(
+            parts::Box({.name = b.name + "_geom", .half = sim::Vec3::Constant(kHalf), .mass = kBlockMass}));
         builder.AddBody(b);
         builder.AddGraspable(b.name);
       }
@@ -130,7 +127,7 @@ class StackBlocks : public Task {
           if (ok) break;
         }
         placed.push_back(p);
-        e.PlaceFree(Block(target, k), p, sim::Quat(Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), sim::Vec3::UnitZ())));
+        e.PlaceFree(Block(target, k), p, parts::Yaw(rng.Uniform(-M_PI, M_PI)));
       }
     }
   }
@@ -156,10 +153,10 @@ class StackBlocks : public Task {
       // Fingers square to the block; of its two such turns, the one whose hand misses the
       // stack once it stands higher than the hand's underside.
       const sim::Vec3 x = block.orientation * sim::Vec3::UnitX();
-      const double square = pick::NearestTurn(std::atan2(x.y(), x.x()), M_PI / 2, 0.0);
+      const double square = parts::NearestTurn(std::atan2(x.y(), x.x()), M_PI / 2, 0.0);
       const double other = std::remainder(square + M_PI / 2, M_PI);
-      const double grasp_yaw = pick::ClearestGraspYaw(block.position, {square, other}, {{platform, kStackRadius}});
-      const double place_yaw = pick::NearestTurn(e.base_yaw(), M_PI / 2, grasp_yaw);
+      const double grasp_yaw = parts::ClearestGraspYaw(block.position, {square, other}, {{platform, kStackRadius}});
+      const double place_yaw = parts::NearestTurn(e.base_yaw(), M_PI / 2, grasp_yaw);
       const sim::Vec3 grasp(block.position.x(), block.position.y(), std::max(block.position.z(), table + 0.02));
       const double place_z = platform.z() + kPlatformTop + kHalf + 2 * kHalf * k + kDropGap;
       const double carry_z = std::max(grasp.z() + kApproach, place_z + kAboveStack);

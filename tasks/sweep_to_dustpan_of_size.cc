@@ -17,7 +17,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "tasks/push_parts.h"
+#include "tasks/parts/geometry.h"
+#include "tasks/parts/reach.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -58,28 +59,43 @@ sim::Body MakePan(int k) {
   sim::Body pan;
   pan.name = Pan(k);
   const std::string n = pan.name;
-  pan.geoms.push_back(parts::Box(n + "_floor", sim::Vec3(s.depth / 2, s.width / 2, kFloorTop / 2),
-                                 sim::Vec3(0, 0, kFloorTop / 2), body));
+  pan.geoms.push_back(parts::Box({.name = n + "_floor",
+                                  .half = {s.depth / 2, s.width / 2, kFloorTop / 2},
+                                  .pos = {0, 0, kFloorTop / 2},
+                                  .rgba = body}));
   // The ramp: a thin plate whose top runs from the table at the entry up to the floor.
   const double angle = std::atan2(kFloorTop, kRampLength), t = 0.0015;
   const sim::Vec3 mid_top(-s.depth / 2 - kRampLength / 2, 0, kFloorTop / 2);
   const sim::Vec3 normal(-std::sin(angle), 0, std::cos(angle));
-  sim::Geom ramp = parts::Box(n + "_ramp", sim::Vec3(std::hypot(kRampLength, kFloorTop) / 2, s.width / 2, t),
-                              mid_top - t * normal, body);
-  ramp.quat = sim::Quat(Eigen::AngleAxisd(-angle, sim::Vec3::UnitY()));
-  pan.geoms.push_back(ramp);
+  pan.geoms.push_back(parts::Box({.name = n + "_ramp",
+                                  .half = {std::hypot(kRampLength, kFloorTop) / 2, s.width / 2, t},
+                                  .pos = mid_top - t * normal,
+                                  .quat = parts::AxisAngle(sim::Vec3::UnitY(), -angle),
+                                  .rgba = body}));
   const double h = s.wall_height;
   for (double side : {-1.0, 1.0}) {
-    pan.geoms.push_back(parts::Box(n + (side < 0 ? "_wall_right" : "_wall_left"), sim::Vec3(s.depth / 2, kWall, h / 2),
-                                   sim::Vec3(0, side * (s.width / 2 + kWall), h / 2), body));
+    pan.geoms.push_back(parts::Box({.name = n + (side < 0 ? "_wall_right" : "_wall_left"),
+                                    .half = {s.depth / 2, kWall, h / 2},
+                                    .pos = {0, side * (s.width / 2 + kWall), h / 2},
+                                    .rgba = body}));
   }
-  pan.geoms.push_back(parts::Box(n + "_wall_back", sim::Vec3(kWall, s.width / 2 + 2 * kWall, h / 2),
-                                 sim::Vec3(s.depth / 2 + kWall, 0, h / 2), body));
+  pan.geoms.push_back(parts::Box({.name = n + "_wall_back",
+                                  .half = {kWall, s.width / 2 + 2 * kWall, h / 2},
+                                  .pos = {s.depth / 2 + kWall, 0, h / 2},
+                                  .rgba = body}));
   if (k == 0) {  // an upright pole
-    pan.geoms.push_back(parts::Cylinder(n + "_pole", 0.01, 0.12, sim::Vec3(s.depth / 2 + kWall, 0, h + 0.12), dark));
+    pan.geoms.push_back(parts::Cylinder({.name = n + "_pole",
+                                         .radius = 0.01,
+                                         .half_length = 0.12,
+                                         .pos = {s.depth / 2 + kWall, 0, h + 0.12},
+                                         .rgba = dark}));
   } else {  // a stub handle sticking out behind
-    pan.geoms.push_back(parts::Cylinder(n + "_handle", 0.01, 0.04, sim::Vec3(s.depth / 2 + 2 * kWall + 0.04, 0, h / 2),
-                                        dark, sim::Quat(Eigen::AngleAxisd(M_PI / 2, sim::Vec3::UnitY()))));
+    pan.geoms.push_back(parts::Cylinder({.name = n + "_handle",
+                                         .radius = 0.01,
+                                         .half_length = 0.04,
+                                         .pos = {s.depth / 2 + 2 * kWall + 0.04, 0, h / 2},
+                                         .quat = parts::AxisAngle(sim::Vec3::UnitY(), M_PI / 2),
+                                         .rgba = dark}));
   }
   return pan;
 }
@@ -87,7 +103,6 @@ sim::Body MakePan(int k) {
 class SweepToDustpanOfSize : public Task {
  public:
   std::string name() const override { return "sweep_to_dustpan_of_size"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 2; }
   ColosseumObjects colosseum_objects() const override { return {{"broom"}, {"dustpan_tall", "dustpan_short"}}; }
   std::pair<double, double> base_rotation_bounds() const override { return {-M_PI / 8, M_PI / 8}; }
@@ -107,17 +122,25 @@ class SweepToDustpanOfSize : public Task {
     sim::Body broom;
     broom.name = "broom";
     broom.joints.push_back(sim::FreeJoint("broom_joint"));
-    sim::Geom bristles =
-        parts::Box("broom_bristles", kBristlesHalf, sim::Vec3(0, 0, kBristlesHalf.z()), {0.85, 0.7, 0.35, 1});
-    bristles.mass = 0.15;
-    sim::Geom back = parts::Box("broom_back", kBackHalf, sim::Vec3(0, 0, 2 * kBristlesHalf.z() + kBackHalf.z()),
-                                {0.45, 0.25, 0.1, 1});
-    back.mass = 0.05;
-    sim::Geom handle = parts::Cylinder("broom_handle", kHandleRadius, kHandleLength / 2,
-                                       kHandleFoot + kHandleLength / 2 * HandleAxis(), {0.6, 0.15, 0.1, 1},
-                                       sim::Quat(Eigen::AngleAxisd(M_PI / 2 - kHandleSlope, sim::Vec3::UnitY())));
-    handle.mass = 0.02;  // light: the broom stands on its bristles
-    broom.geoms = {bristles, back, handle};
+    broom.geoms = {
+        parts::Box({.name = "broom_bristles",
+                    .half = kBristlesHalf,
+                    .pos = {0, 0, kBristlesHalf.z()},
+                    .rgba = {0.85, 0.7, 0.35, 1},
+                    .mass = 0.15}),
+        parts::Box({.name = "broom_back",
+                    .half = kBackHalf,
+                    .pos = {0, 0, 2 * kBristlesHalf.z() + kBackHalf.z()},
+                    .rgba = {0.45, 0.25, 0.1, 1},
+                    .mass = 0.05}),
+        parts::Cylinder({.name = "broom_handle",
+                         .radius = kHandleRadius,
+                         .half_length = kHandleLength / 2,
+                         .pos = kHandleFoot + kHandleLength / 2 * HandleAxis(),
+                         .quat = parts::AxisAngle(sim::Vec3::UnitY(), M_PI / 2 - kHandleSlope),
+                         .rgba = {0.6, 0.15, 0.1, 1},
+                         .mass = 0.02}),  // light: the broom stands on its bristles
+    };
     builder.AddBody(broom);
     builder.AddGraspable("broom");
 
@@ -125,9 +148,8 @@ class SweepToDustpanOfSize : public Task {
       sim::Body d;
       d.name = Dirt(k);
       d.joints.push_back(sim::FreeJoint(Dirt(k) + "_joint"));
-      sim::Geom g = parts::Box(Dirt(k) + "_geom", kDirtHalf, sim::Vec3::Zero(), {0.3, 0.22, 0.15, 1});
-      g.mass = 0.05;
-      d.geoms.push_back(g);
+      d.geoms.push_back(
+          parts::Box({.name = Dirt(k) + "_geom", .half = kDirtHalf, .rgba = {0.3, 0.22, 0.15, 1}, .mass = 0.05}));
       builder.AddBody(d);
     }
   }
@@ -139,7 +161,7 @@ class SweepToDustpanOfSize : public Task {
       sim::Vec3 p;
       for (int tries = 0;; ++tries) {
         if (tries > 200) throw PlacementError("dirt does not fit its patch");
-        p = sim::Vec3(rng.Uniform(-0.04, 0.04), rng.Uniform(-0.04, 0.04), kDirtHalf.z() + parts::kDrop);
+        p = sim::Vec3(rng.Uniform(-0.04, 0.04), rng.Uniform(-0.04, 0.04), kDirtHalf.z() + parts::kRestGap);
         bool far = true;
         for (const sim::Vec3& q : placed) far &= (p - q).head<2>().norm() >= 0.025;
         if (far) break;
@@ -155,7 +177,7 @@ class SweepToDustpanOfSize : public Task {
       e.PlaceStatic(Pan(k), sim::Vec3(d * std::cos(a), d * std::sin(a), 0), parts::Yaw(a));  // base frame
     }
     // The broom beyond the dirt, its handle pointing away from the robot.
-    const sim::Vec3 head(0.1 + rng.Uniform(-0.01, 0.01), rng.Uniform(-0.015, 0.015), parts::kDrop);
+    const sim::Vec3 head(0.1 + rng.Uniform(-0.01, 0.01), rng.Uniform(-0.015, 0.015), parts::kRestGap);
     e.PlaceFree("broom", e.ToWorld(head), e.ToWorld(parts::Yaw(rng.Uniform(-0.15, 0.15))));
     e.sim().Forward();
     for (const planner::KeyframeAction& k : Expert(e)) parts::RequireReach(e, k.position);

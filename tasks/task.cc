@@ -28,15 +28,7 @@ void Episode::PlaceFree(const std::string& body, const sim::Vec3& position, cons
 }
 
 void Episode::PlaceStatic(const std::string& body, const sim::Vec3& position, const sim::Quat& orientation) {
-  mjModel* m = const_cast<sim::Scene&>(scene()).mutable_model();
-  const int b = scene().BodyId(body);
-  if (m->body_jntnum[b] != 0) throw std::invalid_argument("body '" + body + "' is not static");
-  const sim::Quat n = orientation.normalized();
-  for (int k = 0; k < 3; ++k) m->body_pos[3 * b + k] = position[k];
-  m->body_quat[4 * b] = n.w();
-  m->body_quat[4 * b + 1] = n.x();
-  m->body_quat[4 * b + 2] = n.y();
-  m->body_quat[4 * b + 3] = n.z();
+  scene().SetStaticBodyPose(scene().BodyId(body), position, orientation);
 }
 
 void Episode::SetJoint(const std::string& joint, double value) {
@@ -53,19 +45,11 @@ double Episode::Joint(const std::string& joint) const {
 }
 
 void Episode::SetBodyColor(const std::string& body, const sim::Rgba& rgba) {
-  mjModel* m = const_cast<sim::Scene&>(scene()).mutable_model();
-  const int b = scene().BodyId(body);
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_bodyid[g] != b) continue;
-    for (int k = 0; k < 4; ++k) m->geom_rgba[4 * g + k] = static_cast<float>(rgba[k]);
-  }
+  scene().SetBodyRgba(scene().BodyId(body), rgba);
 }
 
 void Episode::SetGeomColor(const std::string& geom, const sim::Rgba& rgba) {
-  mjModel* m = const_cast<sim::Scene&>(scene()).mutable_model();
-  const int g = mj_name2id(m, mjOBJ_GEOM, geom.c_str());
-  if (g < 0) throw std::invalid_argument("unknown geom '" + geom + "'");
-  for (int k = 0; k < 4; ++k) m->geom_rgba[4 * g + k] = static_cast<float>(rgba[k]);
+  scene().SetGeomRgba(scene().GeomId(geom), rgba);
 }
 
 sim::Quat TopDownGrasp(double yaw) {

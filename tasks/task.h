@@ -1,4 +1,4 @@
-// A task, described the way RLBench describes one (rlbench.md 0, STYLE.md): its name and suites,
+// A task, described the way RLBench describes one (rlbench/backend/task.py): its name and suites,
 // its variations and their instructions, the bodies it adds to the scene, how an episode is set
 // up, what success means, and an expert that solves it as keyframe actions.
 //
@@ -36,8 +36,6 @@ class Task {
   virtual ~Task() = default;
 
   virtual std::string name() const = 0;
-  // Suites the task belongs to: "multi_task_18", "few_shot_10", "high_precision_7", "colosseum_20", "example".
-  virtual std::vector<std::string> suites() const { return {}; }
   virtual int variation_count() const = 0;
   // All of RLBench's instruction templates, filled for the variation (the first is PerAct's).
   virtual std::vector<std::string> Instructions(int variation) const = 0;
@@ -73,6 +71,8 @@ class Episode {
   sim::Simulation& sim() { return sim_; }
   const sim::Simulation& sim() const { return sim_; }
   const sim::Scene& scene() const { return sim_.scene(); }
+  // The scene's per-episode edits (sim::Scene): restored to the compiled model at every reset.
+  sim::Scene& scene() { return sim_.scene(); }
   int variation() const { return variation_; }
   uint64_t seed() const { return seed_; }
 
@@ -86,12 +86,12 @@ class Episode {
   sim::Pose BodyPose(const std::string& body) const { return sim_.BodyPose(scene().BodyId(body)); }
   // Writes the pose of a top-level body with a free joint (velocities zero).
   void PlaceFree(const std::string& body, const sim::Vec3& position, const sim::Quat& orientation);
-  // Moves a static body (no joint of its own) by rewriting its model pose, which is relative to
-  // its parent: the world for a top-level body, the task base for the base's children.
+  // Moves a static body (no joint of its own) through the scene's edit API; the pose is relative
+  // to its parent: the world for a top-level body, the task base for the base's children.
   void PlaceStatic(const std::string& body, const sim::Vec3& position, const sim::Quat& orientation);
   void SetJoint(const std::string& joint, double value);
   double Joint(const std::string& joint) const;
-  // Recolours every geom of a body (the model's colours are per worker; set them every episode).
+  // Recolours every geom of a body (every reset restores the compiled colours; set them every episode).
   void SetBodyColor(const std::string& body, const sim::Rgba& rgba);
   void SetGeomColor(const std::string& geom, const sim::Rgba& rgba);
 

@@ -51,6 +51,11 @@ TaskWorld::TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options)
   builder.AddBody(std::move(base));
   scene_ = builder.Build();
   base_body_ = scene_->BodyId(kBaseBody);
+  const mjModel* m = scene_->model();
+  for (int b = 1; b < m->nbody; ++b) {
+    const int j = m->body_jntadr[b];
+    if (j >= 0 && m->jnt_type[j] == mjJNT_FREE) free_bodies_.push_back(b);
+  }
   sim_ = std::make_unique<sim::Simulation>(*scene_);
   gripper_ = std::make_unique<sim::Gripper>(*sim_, options_.action.gripper);
   executor_ = std::make_unique<planner::ActionExecutor>(*scene_, options_.action);
@@ -66,26 +71,76 @@ void TaskWorld::PlaceBase(sim::Rng& rng) {
   base.position = sim::Vec3(rng.Uniform(region.min.x(), region.max.x()), rng.Uniform(region.min.y(), region.max.y()),
                             sim::TableGeometry::kTopZ);
   base.orientation = sim::Quat(Eigen::AngleAxisd(rng.Uniform(lo, hi), sim::Vec3::UnitZ()));
-  mjModel* m = scene_->mutable_model();
-  for (int k = 0; k < 3; ++k) m->body_pos[3 * base_body_ + k] = base.position[k];
-  m->body_quat[4 * base_body_] = base.orientation.w();
-  m->body_quat[4 * base_body_ + 1] = base.orientation.x();
-  m->body_quat[4 * base_body_ + 2] = base.orientation.y();
-  m->body_quat[4 * base_body_ + 3] = base.orientation.z();
+  scene_->SetStaticBodyPose(base_body_, base.position, base.orientation);
   episode_->set_base(base);
 }
 
-bool TaskWorld::ExpertReachable() {
-  // RLBench's task.validate(): every waypoint must be reachable (collisions aside).
+uint64_t ModifierSeed(uint64_t episode_seed, const std::string& modifier) {
+  return Mix(episode_seed ^ Mix(StringHash(modifier)));
+}
+
+std::string TaskWorld::ExpertUnreachable() {
+  // RLBench's task.validate(): every waypoint must be reachable. RLBench ignores collisions
+  // there; here a keyframe that does not ignore collisions must also have an IK solution free of
+  // the scene's static parts (the table, fixtures, the task base's children): otherwise the
+  // planner cannot reach it either. Free objects are left out, since earlier keyframes move them.
+  // The chain of IK starts is the plain solutions', as without the collision test.
   planner::IkOptions ik = options_.action.ik;
   Eigen::VectorXd q = sim_->ArmPositions();
   uint64_t seed = episode_->seed();
-  for (const planner::KeyframeAction& k : task_->Expert(*episode_)) {
-    if (!planner::ValidateAction(k, options_.action.bounds).empty()) return false;
-    sim::Pose target{k.position, k.orientation};
-    const planner::IkResult r = executor_->ik().Solve(target, q, ik, ++seed);
-    if (!r.converged) return false;
+  planner::FclCollisionChecker& checker = executor_->checker();
+  bool world_set = false;
+  const std::vector<planner::KeyframeAction> keys = task_->Expert(*episode_);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const planner::KeyframeAction& k = keys[i];
+    if (!planner::ValidateAction(k, options_.action.bounds).empty()) {
+      return "expert keyframe " + std::to_string(i) + " is outside the action bounds";
+    }
+    const planner::IkResult r = executor_->ik().Solve(sim::Pose{k.position, k.orientation}, q, ik, ++seed);
+    if (!r.converged) return "expert keyframe " + std::to_string(i) + " is out of reach";
+    const Eigen::VectorXd start = q;
     q = r.q;
+    if (k.ignore_collisions) continue;
+    if (!world_set) {
+      planner::CollisionQuery query;
+      query.ignore_start_contacts = false;
+      query.ignored_bodies = free_bodies_;
+      checker.SetWorld(sim_->data(), query);
+      world_set = true;
+    }
+    if (checker.IsCollisionFree(q)) continue;
+    const std::string collision = checker.DescribeCollision(q);
+    const planner::IkResult free =
+        executor_->ik().Solve(sim::Pose{k.position, k.orientation}, start, ik, seed,
+                              [&checker](const Eigen::VectorXd& c) { return checker.IsCollisionFree(c); });
+    if (!free.converged) {
+      return "every IK solution of expert keyframe " + std::to_string(i) + " collides (" + collision + ")";
+    }
+  }
+  return "";
+}
+
+bool TaskWorld::TryInitEpisode(sim::Rng& rng, std::vector<sim::Rng>& modifier_rngs, std::string& reason) {
+  gripper_->ReleaseAll();
+  scene_->RestoreCompiled();
+  sim_->ResetHome();
+  episode_->choice.clear();
+  episode_->value.clear();
+  PlaceBase(rng);
+  try {
+    for (size_t i = 0; i < options_.modifiers.size(); ++i)
+      options_.modifiers[i]->BeforeTaskInit(*episode_, modifier_rngs[i]);
+    task_->InitEpisode(*episode_, rng);
+    for (size_t i = 0; i < options_.modifiers.size(); ++i)
+      options_.modifiers[i]->AfterTaskInit(*episode_, modifier_rngs[i]);
+  } catch (const PlacementError& e) {
+    reason = e.what();
+    return false;
+  }
+  sim_->Forward();
+  if (options_.check_expert_reachable) {
+    reason = ExpertUnreachable();
+    if (!reason.empty()) return false;
   }
   return true;
 }
@@ -98,32 +153,20 @@ Episode& TaskWorld::Reset(int variation, uint64_t seed) {
   sim::Rng rng(seed);
   episode_ = std::make_unique<Episode>(*sim_, variation, seed);
   steps_ = 0;
+  std::vector<sim::Rng> modifier_rngs;
+  for (const auto& m : options_.modifiers) modifier_rngs.emplace_back(ModifierSeed(seed, m->name()));
   std::string last_reason = "no attempt";
   for (int attempt = 0; attempt < options_.max_reset_attempts; ++attempt) {
-    gripper_->ReleaseAll();
-    sim_->ResetHome();
-    episode_->choice.clear();
-    episode_->value.clear();
-    PlaceBase(rng);
-    try {
-      task_->InitEpisode(*episode_, rng);
-    } catch (const PlacementError& e) {
-      last_reason = e.what();
-      continue;
-    }
-    sim_->Forward();
-    if (options_.check_expert_reachable && !ExpertReachable()) {
-      last_reason = "an expert keyframe is out of reach";
-      continue;
-    }
+    if (!TryInitEpisode(rng, modifier_rngs, last_reason)) continue;
     // Let objects settle under gravity with the arm holding home (RLBench: 10 steps).
     sim_->Step(options_.settle_ticks * options_.action.tracking.control_interval_steps);
     success_ = task_->Success(*episode_);
     success_->Reset(*sim_);
     return *episode_;
   }
-  throw PlacementError("task " + task_->name() + " variation " + std::to_string(variation) + ": no valid placement in " +
-                       std::to_string(options_.max_reset_attempts) + " attempts (last: " + last_reason + ")");
+  throw PlacementError("task " + task_->name() + " variation " + std::to_string(variation) +
+                       ": no valid placement in " + std::to_string(options_.max_reset_attempts) +
+                       " attempts (last: " + last_reason + ")");
 }
 
 bool TaskWorld::Success() { return success_ && success_->Met(*sim_); }
@@ -150,8 +193,8 @@ TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& bef
     StepOutcome s = Step(run.keyframes[i]);
     run.results.push_back(s.action);
     if (!s.action.ok()) {
-      run.failure = "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " +
-                    s.action.message;
+      run.failure =
+          "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " + s.action.message;
       return run;
     }
     if (s.success) {  // solved: an evaluation would end the episode here too

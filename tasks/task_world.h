@@ -26,12 +26,33 @@ uint64_t EpisodeSeed(const std::string& task, Split split, uint64_t index, uint6
 // The variation of an "all variations" episode, drawn from its seed.
 int VariationForSeed(uint64_t seed, int variation_count);
 
+// A change of the scene an episode carries besides the task's own set-up: COLOSSEUM's
+// perturbation factors (perturbations/) are these. At every reset attempt, after the scene was
+// restored to its compiled state and the task base was placed, BeforeTaskInit() runs, then the
+// task's InitEpisode(), then AfterTaskInit() (for edits the task's set-up would overwrite, such as
+// colours). Edits go through the episode's scene (sim::Scene's edit API). `rng` is the
+// modifier's own stream, seeded from (episode seed, name()) once per reset, so enabling one
+// modifier never changes another's draws or the task's.
+class SceneModifier {
+ public:
+  virtual ~SceneModifier() = default;
+  virtual std::string name() const = 0;
+  virtual void BeforeTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
+  virtual void AfterTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
+};
+
+// The seed of a modifier's stream for an episode.
+uint64_t ModifierSeed(uint64_t episode_seed, const std::string& modifier);
+
 struct TaskWorldOptions {
   sim::SceneOptions scene;
   planner::ActionOptions action;
-  int settle_ticks = 10;          // RLBench steps 10 times after init_episode
-  int max_reset_attempts = 40;    // RLBench's _MAX_RESET_ATTEMPTS
-  bool check_expert_reachable = true;  // reject placements whose expert keyframes IK cannot reach
+  int settle_ticks = 10;        // RLBench steps 10 times after init_episode
+  int max_reset_attempts = 40;  // RLBench's _MAX_RESET_ATTEMPTS
+  // Reject placements whose expert keyframes IK cannot reach, or whose IK solution for a
+  // keyframe that does not ignore collisions collides with the scene's static parts.
+  bool check_expert_reachable = true;
+  std::vector<std::shared_ptr<const SceneModifier>> modifiers;  // applied in this order
 };
 
 struct StepOutcome {
@@ -51,6 +72,10 @@ class TaskWorld {
   planner::ActionExecutor& executor() { return *executor_; }
   Episode& episode() { return *episode_; }
   const TaskWorldOptions& options() const { return options_; }
+  // The modifiers the next Reset() applies (a sweep's worker changes them between settings).
+  void set_modifiers(std::vector<std::shared_ptr<const SceneModifier>> modifiers) {
+    options_.modifiers = std::move(modifiers);
+  }
 
   // Sets up an episode; throws PlacementError after max_reset_attempts failed placements and
   // std::invalid_argument for a variation out of range.
@@ -77,7 +102,10 @@ class TaskWorld {
 
  private:
   void PlaceBase(sim::Rng& rng);
-  bool ExpertReachable();
+  // "" when every expert keyframe is reachable (and, unless it ignores collisions, collision-free
+  // against the static scene), else why not.
+  std::string ExpertUnreachable();
+  bool TryInitEpisode(sim::Rng& rng, std::vector<sim::Rng>& modifier_rngs, std::string& reason);
 
   std::unique_ptr<Task> task_;
   TaskWorldOptions options_;
@@ -89,6 +117,7 @@ class TaskWorld {
   ConditionPtr success_;
   std::function<void(const sim::Simulation&)> observer_;
   int base_body_ = -1;
+  std::vector<int> free_bodies_;  // bodies on a free joint (objects the expert moves)
   int steps_ = 0;
 };
 

@@ -9,17 +9,19 @@
 // within 1 deg of vertical), while the pads' contacts give a little.
 #include <cmath>
 
+#include "tasks/parts/articulation.h"
+#include "tasks/parts/geometry.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
 const char* kSides[] = {"left", "right"};
-constexpr double kHandleY = 0.14;     // handle axes at y = +-kHandleY (the hand clears the spout)
-constexpr double kColumnTop = 0.075;  // height of the handle columns (hinge origin)
-constexpr double kBarZ = 0.034;       // bar centre above the hinge origin
+constexpr double kHandleY = 0.14;         // handle axes at y = +-kHandleY (the hand clears the spout)
+constexpr double kColumnTop = 0.075;      // height of the handle columns (hinge origin)
+constexpr double kBarZ = 0.034;           // bar centre above the hinge origin
 constexpr double kGripZ = kBarZ + 0.004;  // tool point: the fingertips stay above the hub
-constexpr double kTurn = 1.80;        // the expert's turn, rad (success needs 1.57)
+constexpr double kTurn = 1.80;            // the expert's turn, rad (success needs 1.57)
 
 const sim::Rgba kChrome = {0.72, 0.74, 0.78, 1.0};
 const sim::Rgba kDark = {0.30, 0.31, 0.34, 1.0};
@@ -29,24 +31,9 @@ const sim::Rgba kCold = {0.12, 0.30, 0.80, 1.0};
 std::string HandleBody(int side) { return std::string(kSides[side]) + "_handle"; }
 std::string HandleJoint(int side) { return std::string(kSides[side]) + "_joint"; }
 
-sim::Geom Shape(const std::string& name, sim::GeomType type, const sim::Vec3& pos, const sim::Vec3& size,
-                const sim::Rgba& rgba) {
-  sim::Geom g;
-  g.name = name;
-  g.type = type;
-  g.pos = pos;
-  g.size = size;
-  g.rgba = rgba;
-  return g;
-}
-
-// A top-down grasp yaw equivalent to `yaw` under the symmetry `period`, closest to 0.
-double NearestYaw(double yaw, double period) { return yaw - period * std::round(yaw / period); }
-
 class TurnTap : public Task {
  public:
   std::string name() const override { return "turn_tap"; }
-  std::vector<std::string> suites() const override { return {"multi_task_18", "few_shot_10"}; }
   int variation_count() const override { return 2; }
 
   std::vector<std::string> Instructions(int variation) const override {
@@ -59,50 +46,65 @@ class TurnTap : public Task {
   }
 
   void Build(sim::SceneBuilder& builder, sim::Body& base) const override {
-    using sim::GeomType;
+    using parts::Cylinder;
     sim::Body tap;
     tap.name = "tap";
     // Plate, the spout's column and spout (a capsule leaning out towards the front), handle columns.
-    tap.geoms.push_back(Shape("tap_plate", GeomType::kBox, sim::Vec3(0.01, 0, 0.008), sim::Vec3(0.05, 0.19, 0.008), kDark));
     tap.geoms.push_back(
-        Shape("tap_column", GeomType::kCylinder, sim::Vec3(0.01, 0, 0.07), sim::Vec3(0.02, 0.062, 0), kChrome));
-    sim::Geom spout = Shape("tap_spout", GeomType::kCapsule, sim::Vec3(-0.035, 0, 0.12), sim::Vec3(0.012, 0.045, 0), kChrome);
-    spout.quat = sim::Quat(Eigen::AngleAxisd(-M_PI / 2 - 0.25, sim::Vec3::UnitY()));
-    tap.geoms.push_back(spout);
+        parts::Box({.name = "tap_plate", .half = {0.05, 0.19, 0.008}, .pos = {0.01, 0, 0.008}, .rgba = kDark}));
+    tap.geoms.push_back(Cylinder(
+        {.name = "tap_column", .radius = 0.02, .half_length = 0.062, .pos = {0.01, 0, 0.07}, .rgba = kChrome}));
+    tap.geoms.push_back(parts::Capsule({.name = "tap_spout",
+                                        .radius = 0.012,
+                                        .half_length = 0.045,
+                                        .pos = {-0.035, 0, 0.12},
+                                        .quat = parts::AxisAngle(sim::Vec3::UnitY(), -M_PI / 2 - 0.25),
+                                        .rgba = kChrome}));
     tap.geoms.push_back(
-        Shape("tap_spout_cap", GeomType::kSphere, sim::Vec3(0.01, 0, 0.132), sim::Vec3(0.022, 0, 0), kChrome));
+        parts::Sphere({.name = "tap_spout_cap", .radius = 0.022, .pos = {0.01, 0, 0.132}, .rgba = kChrome}));
     for (int s = 0; s < 2; ++s) {
       const double y = s == 0 ? kHandleY : -kHandleY;
-      tap.geoms.push_back(Shape(std::string("tap_") + kSides[s] + "_column", GeomType::kCylinder,
-                                sim::Vec3(0, y, kColumnTop / 2), sim::Vec3(0.02, kColumnTop / 2, 0), kChrome));
+      tap.geoms.push_back(Cylinder({.name = std::string("tap_") + kSides[s] + "_column",
+                                    .radius = 0.02,
+                                    .half_length = kColumnTop / 2,
+                                    .pos = {0, y, kColumnTop / 2},
+                                    .rgba = kChrome}));
       // The handle: hub, a cross bar (along y at joint 0) and a coloured cap (hot left, cold right).
       sim::Body h;
       h.name = HandleBody(s);
       h.pos = sim::Vec3(0, y, kColumnTop);
-      sim::Joint j;
-      j.name = HandleJoint(s);
-      j.type = sim::JointType::kHinge;
-      j.axis = sim::Vec3::UnitZ();
-      j.range = std::array<double, 2>{-2.6, 2.6};
-      j.damping = 0.05;
-      j.frictionloss = 0.02;  // a tap stays where it was turned
-      j.armature = 0.002;
-      h.joints.push_back(j);
-      sim::Geom hub = Shape(h.name + "_hub", GeomType::kCylinder, sim::Vec3(0, 0, 0.011), sim::Vec3(0.013, 0.011, 0), kChrome);
-      hub.mass = 0.03;
-      sim::Geom bar = Shape(h.name + "_bar", GeomType::kBox, sim::Vec3(0, 0, kBarZ), sim::Vec3(0.009, 0.045, 0.012), kChrome);
-      bar.mass = 0.04;
-      sim::Geom cap = Shape(h.name + "_cap", GeomType::kCylinder, sim::Vec3(0, 0, kBarZ + 0.0135), sim::Vec3(0.008, 0.0015, 0),
-                            s == 0 ? kHot : kCold);
-      cap.mass = 0.002;
-      cap.contype = cap.conaffinity = 0;  // decoration
-      h.geoms = {hub, bar, cap};
+      h.joints.push_back(sim::Joint{.name = HandleJoint(s),
+                                    .type = sim::JointType::kHinge,
+                                    .axis = sim::Vec3::UnitZ(),
+                                    .range = std::array<double, 2>{-2.6, 2.6},
+                                    .damping = 0.05,
+                                    .armature = 0.002,
+                                    .frictionloss = 0.02});  // a tap stays where it was turned
+      h.geoms = {
+          Cylinder({.name = h.name + "_hub",
+                    .radius = 0.013,
+                    .half_length = 0.011,
+                    .pos = {0, 0, 0.011},
+                    .rgba = kChrome,
+                    .mass = 0.03}),
+          parts::Box({.name = h.name + "_bar",
+                      .half = {0.009, 0.045, 0.012},
+                      .pos = {0, 0, kBarZ},
+                      .rgba = kChrome,
+                      .mass = 0.04}),
+          // Decoration.
+          parts::VisualShell(Cylinder({.name = h.name + "_cap",
+                                       .radius = 0.008,
+                                       .half_length = 0.0015,
+                                       .pos = {0, 0, kBarZ + 0.0135},
+                                       .rgba = s == 0 ? kHot : kCold,
+                                       .mass = 0.002})),
+      };
       tap.children.push_back(h);
     }
     base.children.push_back(tap);
     for (int s = 0; s < 2; ++s) {
-      // The tap body is static, so MuJoCo's parent filter does not apply: exclude the pairs by hand.
-      builder.document().excludes.push_back({"tap", HandleBody(s)});
+      parts::ExcludeStaticParentContact(builder, "tap", HandleBody(s));
     }
   }
 
@@ -117,7 +119,7 @@ class TurnTap : public Task {
     const sim::Vec3 across = h.orientation * sim::Vec3::UnitX();  // the bar's width direction
     const sim::Vec3 grip = h.position + h.orientation * sim::Vec3(0, 0, kGripZ);
     // Fingers close across the bar: the opening direction (tool y, -sin yaw, cos yaw) along `across`.
-    const double yaw = NearestYaw(std::atan2(-across.x(), across.y()), M_PI);
+    const double yaw = parts::NearestTurn(std::atan2(-across.x(), across.y()), M_PI, 0.0);
     // Turn the way that keeps the wrist's last joint nearer the middle of its range.
     const double turn = yaw > 0 ? -kTurn : kTurn;
     const sim::Vec3 up(0, 0, 1);

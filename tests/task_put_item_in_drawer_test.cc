@@ -2,7 +2,7 @@
 // volume moves with its drawer.
 #include <gtest/gtest.h>
 
-#include "tasks/drawer_parts.h"
+#include "tasks/parts/drawer_unit.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
 

@@ -1,4 +1,7 @@
-#include "tasks/drawer_parts.h"
+#include "tasks/parts/drawer_unit.h"
+
+#include "tasks/parts/articulation.h"
+#include "tasks/parts/geometry.h"
 
 #include <cmath>
 
@@ -18,45 +21,37 @@ constexpr double kTrayBoard = 0.008;
 constexpr double kTrayFloorZ = -kSlot / 2 + 0.004 + kTrayBoard;  // top of the floor board
 constexpr double kTrayWallTopZ = 0.025;
 
-sim::Geom Box(const std::string& name, const sim::Vec3& centre, const sim::Vec3& half, const sim::Rgba& rgba) {
-  sim::Geom g;
-  g.name = name;
-  g.type = sim::GeomType::kBox;
-  g.pos = centre;
-  g.size = half;
-  g.rgba = rgba;
-  return g;
-}
-
-sim::Geom Part(const std::string& name, const sim::Vec3& centre, const sim::Vec3& half, const sim::Rgba& rgba,
-               double mass) {
-  sim::Geom g = Box(name, centre, half, rgba);
-  g.mass = mass;
-  return g;
-}
+using parts::Box;
 
 sim::Body Carcass() {
   sim::Body frame;
   frame.name = "drawer_frame";
   const double mid_z = kPlinth + kHeight / 2;
   // The plinth is set back a little, like a toe kick.
-  frame.geoms.push_back(Box("drawer_frame_plinth", sim::Vec3(0.01, 0, kPlinth / 2),
-                            sim::Vec3(kDepth / 2 - 0.02, kWidth / 2 - 0.015, kPlinth / 2), kPlinthColor));
+  frame.geoms.push_back(Box({.name = "drawer_frame_plinth",
+                             .half = {kDepth / 2 - 0.02, kWidth / 2 - 0.015, kPlinth / 2},
+                             .pos = {0.01, 0, kPlinth / 2},
+                             .rgba = kPlinthColor}));
   // Boards: bottom, two dividers and top; sides; back.
   for (int i = 0; i <= 3; ++i) {
     const double z = kPlinth + i * (kSlot + kWall) + kWall / 2;
-    frame.geoms.push_back(Box("drawer_frame_board" + std::to_string(i), sim::Vec3(0, 0, z),
-                              sim::Vec3(kDepth / 2, kWidth / 2, kWall / 2), kWood));
+    frame.geoms.push_back(Box({.name = "drawer_frame_board" + std::to_string(i),
+                               .half = {kDepth / 2, kWidth / 2, kWall / 2},
+                               .pos = {0, 0, z},
+                               .rgba = kWood}));
   }
   for (int s = -1; s <= 1; s += 2) {
-    frame.geoms.push_back(Box(s < 0 ? "drawer_frame_right" : "drawer_frame_left",
-                              sim::Vec3(0, s * (kWidth / 2 - kWall / 2), mid_z),
-                              sim::Vec3(kDepth / 2, kWall / 2, kHeight / 2), kWood));
+    frame.geoms.push_back(Box({.name = s < 0 ? "drawer_frame_right" : "drawer_frame_left",
+                               .half = {kDepth / 2, kWall / 2, kHeight / 2},
+                               .pos = {0, s * (kWidth / 2 - kWall / 2), mid_z},
+                               .rgba = kWood}));
   }
   // The back is a darker panel set into the frame, so the cabinet reads as furniture from behind
   // too (the front camera's view).
-  frame.geoms.push_back(Box("drawer_frame_back", sim::Vec3(kDepth / 2 - kWall / 2 - 0.005, 0, mid_z),
-                            sim::Vec3(kWall / 2, kWidth / 2 - kWall, kHeight / 2 - kWall), kBackPanel));
+  frame.geoms.push_back(Box({.name = "drawer_frame_back",
+                             .half = {kWall / 2, kWidth / 2 - kWall, kHeight / 2 - kWall},
+                             .pos = {kDepth / 2 - kWall / 2 - 0.005, 0, mid_z},
+                             .rgba = kBackPanel}));
   return frame;
 }
 
@@ -65,42 +60,57 @@ sim::Body Drawer(int level) {
   sim::Body d;
   d.name = name;
   d.pos = sim::Vec3(-kDepth / 2, 0, SlotCentreZ(level));
-  sim::Joint j;
-  j.name = DrawerJoint(level);
-  j.type = sim::JointType::kSlide;
-  j.axis = sim::Vec3(-1, 0, 0);  // positive opens, towards the robot side of the base
-  j.range = std::array<double, 2>{0.0, kTravel};
-  j.damping = 3.0;
-  j.frictionloss = 0.3;  // a drawer stays where it was left
-  j.armature = 0.01;
-  d.joints.push_back(j);
+  d.joints.push_back(sim::Joint{.name = DrawerJoint(level),
+                                .type = sim::JointType::kSlide,
+                                .axis = {-1, 0, 0},  // positive opens, towards the robot side of the base
+                                .range = std::array<double, 2>{0.0, kTravel},
+                                .damping = 3.0,
+                                .armature = 0.01,
+                                .frictionloss = 0.3});  // a drawer stays where it was left
 
   const double wall_half_z = (kTrayWallTopZ - (-kSlot / 2 + 0.004)) / 2;
   const double wall_z = kTrayWallTopZ - wall_half_z;
-  d.geoms.push_back(Part(name + "_front", sim::Vec3(-kFrontThickness / 2, 0, 0),
-                         sim::Vec3(kFrontThickness / 2, kWidth / 2 - 0.003, kSlot / 2 + kWall / 2 - 0.002), kFront,
-                         0.15));
-  d.geoms.push_back(Part(name + "_floor", sim::Vec3(kTrayDepth / 2, 0, kTrayFloorZ - kTrayBoard / 2),
-                         sim::Vec3(kTrayDepth / 2, kTrayHalfWidth, kTrayBoard / 2), kWood, 0.08));
+  d.geoms.push_back(Box({.name = name + "_front",
+                         .half = {kFrontThickness / 2, kWidth / 2 - 0.003, kSlot / 2 + kWall / 2 - 0.002},
+                         .pos = {-kFrontThickness / 2, 0, 0},
+                         .rgba = kFront,
+                         .mass = 0.15}));
+  d.geoms.push_back(Box({.name = name + "_floor",
+                         .half = {kTrayDepth / 2, kTrayHalfWidth, kTrayBoard / 2},
+                         .pos = {kTrayDepth / 2, 0, kTrayFloorZ - kTrayBoard / 2},
+                         .rgba = kWood,
+                         .mass = 0.08}));
   for (int s = -1; s <= 1; s += 2) {
-    d.geoms.push_back(Part(name + (s < 0 ? "_right" : "_left"),
-                           sim::Vec3(kTrayDepth / 2, s * (kTrayHalfWidth - kTrayBoard / 2), wall_z),
-                           sim::Vec3(kTrayDepth / 2, kTrayBoard / 2, wall_half_z), kWood, 0.04));
+    d.geoms.push_back(Box({.name = name + (s < 0 ? "_right" : "_left"),
+                           .half = {kTrayDepth / 2, kTrayBoard / 2, wall_half_z},
+                           .pos = {kTrayDepth / 2, s * (kTrayHalfWidth - kTrayBoard / 2), wall_z},
+                           .rgba = kWood,
+                           .mass = 0.04}));
   }
-  d.geoms.push_back(Part(name + "_back", sim::Vec3(kTrayDepth - kTrayBoard / 2, 0, wall_z),
-                         sim::Vec3(kTrayBoard / 2, kTrayHalfWidth, wall_half_z), kWood, 0.04));
-  // Handle: a bar across the front on two posts; the fingers close on the bar between them.
-  sim::Geom bar = Part(name + "_handle", sim::Vec3(-kHandleOut, 0, 0), sim::Vec3(0.0065, 0.05, 0), kMetal, 0.02);
-  bar.type = sim::GeomType::kCapsule;  // round: the pads hold it the same at any approach pitch
-  bar.quat = sim::Quat(Eigen::AngleAxisd(M_PI / 2, sim::Vec3::UnitX()));
+  d.geoms.push_back(Box({.name = name + "_back",
+                         .half = {kTrayBoard / 2, kTrayHalfWidth, wall_half_z},
+                         .pos = {kTrayDepth - kTrayBoard / 2, 0, wall_z},
+                         .rgba = kWood,
+                         .mass = 0.04}));
+  // Handle: a bar across the front on two posts; the fingers close on the bar between them. Round:
+  // the pads hold it the same at any approach pitch.
+  sim::Geom bar = parts::Capsule({.name = name + "_handle",
+                                  .radius = 0.0065,
+                                  .half_length = 0.05,
+                                  .pos = {-kHandleOut, 0, 0},
+                                  .quat = parts::AxisAngle(sim::Vec3::UnitX(), M_PI / 2),
+                                  .rgba = kMetal,
+                                  .mass = 0.02});
   // The pads pull the drawer by friction (the Panda's fingers squeeze lightly): a grippy bar.
   bar.friction = sim::Vec3(2.5, 0.005, 0.0001);
   d.geoms.push_back(bar);
   const double post_half = (kHandleOut - 0.006 - kFrontThickness) / 2;
   for (int s = -1; s <= 1; s += 2) {
-    d.geoms.push_back(Part(name + (s < 0 ? "_post_right" : "_post_left"),
-                           sim::Vec3(-kFrontThickness - post_half, s * 0.04, 0), sim::Vec3(post_half, 0.005, 0.005),
-                           kMetal, 0.01));
+    d.geoms.push_back(Box({.name = name + (s < 0 ? "_post_right" : "_post_left"),
+                           .half = {post_half, 0.005, 0.005},
+                           .pos = {-kFrontThickness - post_half, s * 0.04, 0},
+                           .rgba = kMetal,
+                           .mass = 0.01}));
   }
   return d;
 }
@@ -117,8 +127,7 @@ void AddDrawerUnit(sim::SceneBuilder& builder, sim::Body& base) {
   for (int level = 0; level < 3; ++level) frame.children.push_back(Drawer(level));
   base.children.push_back(std::move(frame));
   for (int level = 0; level < 3; ++level) {
-    // The carcass is static, so MuJoCo's parent filter does not apply: exclude the pairs by hand.
-    builder.document().excludes.push_back({"drawer_frame", DrawerBody(level)});
+    parts::ExcludeStaticParentContact(builder, "drawer_frame", DrawerBody(level));
   }
 }
 
@@ -159,9 +168,9 @@ std::vector<planner::KeyframeAction> PullOpen(const Episode& episode, int level,
   const sim::Quat grasp = HandleGrasp(episode, level);
   return {
       Keyframe(handle - 0.10 * (grasp * sim::Vec3::UnitZ()), grasp, true),  // in front of the handle
-      Keyframe(handle, grasp, true, true),                       // fingers around the bar
-      Keyframe(handle, grasp, false, true),                      // close on the bar
-      Keyframe(handle + distance * out, grasp, false, true),     // pull along the drawer's axis
+      Keyframe(handle, grasp, true, true),                                  // fingers around the bar
+      Keyframe(handle, grasp, false, true),                                 // close on the bar
+      Keyframe(handle + distance * out, grasp, false, true),                // pull along the drawer's axis
   };
 }
 

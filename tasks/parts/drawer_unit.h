@@ -24,14 +24,14 @@ namespace mjbench::tasks::drawer {
 inline constexpr std::array<const char*, 3> kLevels = {"bottom", "middle", "top"};
 
 // Cabinet dimensions (metres, task base frame).
-inline constexpr double kWidth = 0.30;    // along y
-inline constexpr double kDepth = 0.26;    // along x
-inline constexpr double kPlinth = 0.07;   // height of the plinth under the carcass
-inline constexpr double kWall = 0.01;     // carcass boards
-inline constexpr double kSlot = 0.09;     // inner height of one drawer slot
+inline constexpr double kWidth = 0.30;                    // along y
+inline constexpr double kDepth = 0.26;                    // along x
+inline constexpr double kPlinth = 0.07;                   // height of the plinth under the carcass
+inline constexpr double kWall = 0.01;                     // carcass boards
+inline constexpr double kSlot = 0.09;                     // inner height of one drawer slot
 inline constexpr double kHeight = 4 * kWall + 3 * kSlot;  // carcass, without the plinth
 inline constexpr double kTopZ = kPlinth + kHeight;        // the cabinet's top surface
-inline constexpr double kTravel = 0.21;   // joint range of every drawer, [0, kTravel]
+inline constexpr double kTravel = 0.21;                   // joint range of every drawer, [0, kTravel]
 inline constexpr double kTrayDepth = 0.23;
 inline constexpr double kHandleOut = 0.047;  // handle bar centre in front of the drawer frame
 

@@ -1,0 +1,73 @@
+#include "perturbations/factor.h"
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+#include "perturbations/factors.h"
+
+namespace mjbench::perturbations {
+namespace {
+
+std::map<std::string, FactorFactory>& Registry() {
+  static std::map<std::string, FactorFactory> registry;
+  return registry;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+}  // namespace
+
+Targets TargetsOf(const tasks::Task& task) {
+  const tasks::ColosseumObjects o = task.colosseum_objects();
+  return {o.manipulated, o.receivers};
+}
+
+void RegisterFactor(const std::string& name, FactorFactory factory) {
+  const auto& names = FactorNames();
+  if (name == "All" || std::find(names.begin(), names.end(), name) == names.end()) {
+    throw std::invalid_argument("cannot register factor '" + name + "'; COLOSSEUM factors: " + Join(names));
+  }
+  Registry()[name] = std::move(factory);
+}
+
+std::vector<std::string> ImplementedFactors() {
+  std::vector<std::string> out;
+  for (const std::string& n : FactorNames()) {
+    if (Registry().count(n) != 0) out.push_back(n);
+  }
+  return out;
+}
+
+std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std::vector<std::string>& factors,
+                                                                       const tasks::Task& task) {
+  std::vector<std::string> wanted;
+  for (const std::string& f : factors) {
+    if (f == "All") {
+      for (const std::string& n : FactorNames()) {
+        if (n != "All") wanted.push_back(n);
+      }
+    } else {
+      wanted.push_back(f);
+    }
+  }
+  std::vector<std::string> missing;
+  for (const std::string& f : wanted) {
+    if (Registry().count(f) == 0) missing.push_back(f);
+  }
+  if (!missing.empty()) {
+    const std::vector<std::string> implemented = ImplementedFactors();
+    throw std::invalid_argument("perturbation factors not implemented yet: " + Join(missing) +
+                                "; implemented: " + (implemented.empty() ? std::string("none") : Join(implemented)));
+  }
+  const Targets targets = TargetsOf(task);
+  std::vector<std::shared_ptr<const tasks::SceneModifier>> out;
+  for (const std::string& f : wanted) out.push_back(Registry().at(f)(targets));
+  return out;
+}
+
+}  // namespace mjbench::perturbations

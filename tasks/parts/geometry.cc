@@ -1,0 +1,85 @@
+#include "tasks/parts/geometry.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mjbench::tasks::parts {
+namespace {
+
+sim::Geom Make(const std::string& name, sim::GeomType type, const sim::Vec3& size, const sim::Vec3& pos,
+               const sim::Quat& quat, const sim::Rgba& rgba, const std::optional<double>& mass) {
+  if (name.empty()) throw std::invalid_argument("a task geom needs a name (masks and scene edits find geoms by name)");
+  if (!size.allFinite() || (size.array() < 0).any()) {
+    throw std::invalid_argument("geom '" + name + "': sizes must be finite and non-negative");
+  }
+  sim::Geom g;
+  g.name = name;
+  g.type = type;
+  g.size = size;
+  g.pos = pos;
+  g.quat = quat;
+  g.rgba = rgba;
+  g.mass = mass;
+  return g;
+}
+
+}  // namespace
+
+sim::Geom Box(const BoxShape& s) { return Make(s.name, sim::GeomType::kBox, s.half, s.pos, s.quat, s.rgba, s.mass); }
+
+sim::Geom Cylinder(const CylinderShape& s) {
+  return Make(s.name, sim::GeomType::kCylinder, sim::Vec3(s.radius, s.half_length, 0), s.pos, s.quat, s.rgba, s.mass);
+}
+
+sim::Geom Capsule(const CapsuleShape& s) {
+  return Make(s.name, sim::GeomType::kCapsule, sim::Vec3(s.radius, s.half_length, 0), s.pos, s.quat, s.rgba, s.mass);
+}
+
+sim::Geom Sphere(const SphereShape& s) {
+  return Make(s.name, sim::GeomType::kSphere, sim::Vec3(s.radius, 0, 0), s.pos, sim::Quat::Identity(), s.rgba, s.mass);
+}
+
+sim::Geom Ellipsoid(const EllipsoidShape& s) {
+  return Make(s.name, sim::GeomType::kEllipsoid, s.radii, s.pos, s.quat, s.rgba, s.mass);
+}
+
+sim::Geom VisualOnly(sim::Geom geom) {
+  geom.contype = 0;
+  geom.conaffinity = 0;
+  geom.mass = 0.0;
+  return geom;
+}
+
+sim::Geom VisualShell(sim::Geom geom) {
+  geom.contype = 0;
+  geom.conaffinity = 0;
+  return geom;
+}
+
+sim::Geom CollisionOnly(sim::Geom geom) {
+  geom.group = 3;
+  return geom;
+}
+
+sim::Quat Yaw(double yaw) { return sim::Quat(Eigen::AngleAxisd(yaw, sim::Vec3::UnitZ())); }
+
+sim::Quat AxisAngle(const sim::Vec3& axis, double angle) { return sim::Quat(Eigen::AngleAxisd(angle, axis)); }
+
+double WrapAngle(double a) {
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a < 0) a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+double NearestTurn(double angle, double period, double reference) {
+  return reference + std::remainder(angle - reference, period);
+}
+
+double SymmetricYaw(double yaw) {
+  yaw = WrapAngle(yaw);
+  if (yaw >= M_PI / 2) yaw -= M_PI;
+  if (yaw < -M_PI / 2) yaw += M_PI;
+  return yaw;
+}
+
+}  // namespace mjbench::tasks::parts

@@ -1,0 +1,121 @@
+// perturbations/: factor names and parsing, the factor registry, and how a factor's scene edits
+// reach an episode through TaskWorld: its own seeded stream, applied at every reset, gone at the
+// next unperturbed reset.
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "perturbations/factor.h"
+#include "perturbations/factors.h"
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
+
+namespace mjbench::perturbations {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(FactorNamesTest, ParseCanonicalisesAndRejectsUnknownNamesListingTheValidOnes) {
+  EXPECT_EQ(FactorNames().size(), 15u);
+  EXPECT_EQ(ParseFactors({"camera_pose,mo_color", "MO_Color"}), (std::vector<std::string>{"MO_Color", "Camera_Pose"}));
+  EXPECT_EQ(ParseFactors({"Distractor", "all"}), std::vector<std::string>{"All"});
+  const std::string e = ErrorOf([] { ParseFactors({"MO_Color,Gravity"}); });
+  EXPECT_NE(e.find("'Gravity'"), std::string::npos) << e;
+  EXPECT_NE(e.find("Object_Mass"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_EQ(SettingName({"MO_Color", "Camera_Pose"}), "mo_color+camera_pose");
+  EXPECT_EQ(SettingName({"All"}), "all_perturbations");
+}
+
+// A factor for the tests: recolours the manipulated objects with a colour drawn from its stream
+// (after the task's own colours) and records the draw.
+class TintManipulated : public Factor {
+ public:
+  TintManipulated(Targets targets, std::string name) : Factor(std::move(targets)), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  void AfterTaskInit(tasks::Episode& episode, sim::Rng& rng) const override {
+    const double red = rng.Uniform();
+    episode.value[name_] = red;
+    for (const std::string& body : targets().manipulated) episode.SetBodyColor(body, {red, 1.0, 0.0, 1.0});
+  }
+
+ private:
+  std::string name_;
+};
+
+std::vector<float> Colors(tasks::TaskWorld& world) {
+  const mjModel* m = world.scene().model();
+  return std::vector<float>(m->geom_rgba, m->geom_rgba + 4 * m->ngeom);
+}
+
+std::vector<double> State(tasks::TaskWorld& world) {
+  const mjData* d = world.sim().data();
+  return std::vector<double>(d->qpos, d->qpos + world.scene().model()->nq);
+}
+
+TEST(FactorRegistryTest, UnimplementedFactorsAreRefusedByName) {
+  const auto task = tasks::MakeTask("close_jar");
+  const std::string e = ErrorOf([&] { MakeModifiers({"Light_Color"}, *task); });
+  EXPECT_NE(e.find("Light_Color"), std::string::npos) << e;
+  EXPECT_NE(e.find("not implemented"), std::string::npos) << e;
+  EXPECT_TRUE(MakeModifiers({}, *task).empty());
+  EXPECT_THROW(RegisterFactor("Gravity", nullptr), std::invalid_argument);
+}
+
+TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextReset) {
+  RegisterFactor("MO_Color", [](const Targets& t) { return std::make_shared<TintManipulated>(t, "MO_Color"); });
+  const uint64_t seed = tasks::EpisodeSeed("close_jar", tasks::Split::kTest, 3);
+  tasks::TaskWorld fresh(tasks::MakeTask("close_jar"));
+  fresh.Reset(2, seed);
+  const std::vector<float> fresh_colors = Colors(fresh);
+  const std::vector<double> fresh_state = State(fresh);
+
+  tasks::TaskWorld world(tasks::MakeTask("close_jar"));
+  world.set_modifiers(MakeModifiers({"MO_Color"}, world.task()));
+  world.Reset(2, seed);
+  const int lid = world.scene().BodyId("lid");
+  const int lid_geom = world.scene().GeomId("lid_disc");
+  EXPECT_EQ(world.scene().model()->geom_bodyid[lid_geom], lid);
+  EXPECT_FLOAT_EQ(world.scene().model()->geom_rgba[4 * lid_geom + 1], 1.0f);  // the factor's green
+  EXPECT_NE(Colors(world), fresh_colors);
+  // The same seed gives the same perturbed episode.
+  const double draw = world.episode().value.at("MO_Color");
+  world.Reset(2, seed);
+  EXPECT_EQ(world.episode().value.at("MO_Color"), draw);
+
+  // An unperturbed reset after a perturbed one is a fresh episode, bit for bit.
+  world.set_modifiers({});
+  world.Reset(2, seed);
+  EXPECT_EQ(Colors(world), fresh_colors);
+  EXPECT_EQ(State(world), fresh_state);
+}
+
+TEST(FactorRegistryTest, EachModifierDrawsFromItsOwnStream) {
+  EXPECT_NE(tasks::ModifierSeed(7, "MO_Color"), tasks::ModifierSeed(7, "RO_Color"));
+  EXPECT_NE(tasks::ModifierSeed(7, "MO_Color"), tasks::ModifierSeed(8, "MO_Color"));
+  const uint64_t seed = tasks::EpisodeSeed("close_jar", tasks::Split::kTest, 5);
+  const Targets none;
+  tasks::TaskWorld world(tasks::MakeTask("close_jar"));
+  world.set_modifiers({std::make_shared<TintManipulated>(none, "MO_Color")});
+  world.Reset(0, seed);
+  const double alone = world.episode().value.at("MO_Color");
+  // Another modifier before it changes neither its draw nor the task's scene.
+  world.set_modifiers(
+      {std::make_shared<TintManipulated>(none, "RO_Color"), std::make_shared<TintManipulated>(none, "MO_Color")});
+  world.Reset(0, seed);
+  EXPECT_EQ(world.episode().value.at("MO_Color"), alone);
+  EXPECT_NE(world.episode().value.at("RO_Color"), alone);
+}
+
+}  // namespace
+}  // namespace mjbench::perturbations
