@@ -11,5 +11,5 @@ target_compile_definitions(mjbench_benchmark PRIVATE
   MJBENCH_VERSION="${PROJECT_VERSION}")
 find_package(Threads REQUIRED)
 target_link_libraries(mjbench_benchmark
-  PUBLIC mjbench_policy mjbench_tasks mjbench_sim nlohmann_json::nlohmann_json
+  PUBLIC mjbench_policy mjbench_perturbations mjbench_tasks mjbench_sim nlohmann_json::nlohmann_json
   PRIVATE Threads::Threads)

@@ -26,9 +26,7 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
-bool Finite(const planner::KeyframeAction& a) {
-  return a.position.allFinite() && a.orientation.coeffs().allFinite();
-}
+bool Finite(const planner::KeyframeAction& a) { return a.position.allFinite() && a.orientation.coeffs().allFinite(); }
 
 std::string Describe(const planner::KeyframeAction& a) {
   char s[256];
@@ -42,6 +40,26 @@ struct PolicyTimeout : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The failure of an executed action: kNone for one that ran (kOk, kUnsettled).
+Failure ActionFailure(planner::ActionStatus status) {
+  switch (status) {
+    case planner::ActionStatus::kOk:
+    case planner::ActionStatus::kUnsettled:
+      return Failure::kNone;
+    case planner::ActionStatus::kInvalidAction:
+      return Failure::kInvalidAction;
+    case planner::ActionStatus::kIkFailed:
+      return Failure::kIkFailed;
+    case planner::ActionStatus::kPlanningFailed:
+      return Failure::kPlanningFailed;
+    case planner::ActionStatus::kPlanningTimeout:
+      return Failure::kPlanningTimeout;
+    case planner::ActionStatus::kSimulationError:
+      return Failure::kSimulationError;
+  }
+  return Failure::kSimulationError;
+}
+
 }  // namespace
 
 std::string CheckpointForSeed(const std::string& pattern, int seed_index) {
@@ -51,6 +69,31 @@ std::string CheckpointForSeed(const std::string& pattern, int seed_index) {
     out.replace(at, token.size(), std::to_string(seed_index));
   }
   return out;
+}
+
+EpisodeRecord PlannedRecord(const RunnerOptions& options, const EpisodeSpec& spec) {
+  EpisodeRecord r;
+  r.method = options.method.empty() ? options.policy : options.method;
+  r.policy = options.policy;
+  r.policy_options = options.policy_options;
+  r.checkpoint = CheckpointForSeed(options.checkpoint, spec.seed_index);
+  r.protocol = spec.protocol;
+  r.setting = spec.setting;
+  r.perturbations = spec.perturbations;
+  r.perturbations_applied = false;
+  r.task = spec.task;
+  r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
+  r.variation = spec.variation >= 0 ? spec.variation : -1;
+  r.episode = spec.episode;
+  r.base_seed = spec.base_seed;
+  r.seed = tasks::EpisodeSeed(spec.task, tasks::Split::kTest, static_cast<uint64_t>(spec.episode), spec.base_seed);
+  r.seed_index = spec.seed_index;
+  r.episode_length = options.episode_length;
+  return r;
+}
+
+void DrawVariation(EpisodeRecord& record, int variation_count) {
+  if (record.variation_mode != "fixed") record.variation = tasks::VariationForSeed(record.seed, variation_count);
 }
 
 // Runs policy calls on a helper thread so that an overrunning call can be given up on. The job
@@ -137,7 +180,8 @@ EpisodeRunner::EpisodeRunner(RunnerOptions options) : options_(std::move(options
   if (options_.method.empty()) options_.method = options_.policy;
   // Fail early on a policy that does not exist or an option it does not take.
   policy::GetPolicyInfo(options_.policy);
-  policy::PolicyOptions(options_.policy_options).CheckKnown(options_.policy, policy::GetPolicyInfo(options_.policy).options);
+  policy::PolicyOptions(options_.policy_options)
+      .CheckKnown(options_.policy, policy::GetPolicyInfo(options_.policy).options);
 }
 
 EpisodeRunner::~EpisodeRunner() = default;
@@ -201,56 +245,177 @@ void EpisodeRunner::PolicyFor(int seed_index, EpisodeRecord& record) {
   policy_built_ = true;
 }
 
-EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
-  EpisodeRecord r;
-  r.method = options_.method;
-  r.policy = options_.policy;
-  r.policy_options = options_.policy_options;
-  r.protocol = spec.protocol;
-  r.setting = spec.setting;
-  r.perturbations = spec.perturbations;
-  r.perturbations_applied = false;
-  r.task = spec.task;
-  r.episode = spec.episode;
-  r.base_seed = spec.base_seed;
-  r.seed_index = spec.seed_index;
-  r.episode_length = options_.episode_length;
-  r.seed = tasks::EpisodeSeed(spec.task, tasks::Split::kTest, static_cast<uint64_t>(spec.episode), spec.base_seed);
-
-  PolicyFor(spec.seed_index, r);
-  World& w = WorldFor(spec.task);
-  tasks::TaskWorld& world = *w.world;
-  const Clock::time_point start = Clock::now();  // the episode's wall time leaves out compiling the scene
-  const int n_var = world.task().variation_count();
-  r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
-  r.variation = spec.variation >= 0 ? spec.variation : tasks::VariationForSeed(r.seed, n_var);
-  if (r.variation >= n_var) {
-    throw SetupError("variation " + std::to_string(r.variation) + " of task " + spec.task + " is out of range; expected 0.." +
-                     std::to_string(n_var - 1));
+// One episode in progress: its record, the policy it calls, its video and its timing sums. The
+// steps below run in this order: ResetWorld, DescribeTask, StartVideo, ResetPolicy, then Step until
+// success, a failure or the step limit; Finish completes the record.
+struct EpisodeRunner::Episode {
+  Episode(EpisodeRunner& runner, const EpisodeSpec& spec, World& w, EpisodeRecord& record)
+      : runner(runner), options(runner.options_), spec(spec), w(w), world(*w.world), r(record), policy(runner.policy_) {
+    r.policy_settings = policy->settings();
   }
-  if (!calls_ && options_.act_timeout_s > 0) calls_ = std::make_unique<CallThread>();
+
+  void Fail(Failure reason, const std::string& detail) {
+    r.success = false;
+    r.failure = reason;
+    r.failure_detail = detail;
+  }
 
   // Runs a policy call under the time limit; the call owns the policy it uses.
-  std::shared_ptr<policy::Policy> policy = policy_;
-  r.policy_settings = policy->settings();
-  auto call = [&](const std::function<void(policy::Policy&)>& body) {
-    if (!calls_) {
+  void Call(const std::function<void(policy::Policy&)>& body) {
+    if (!runner.calls_) {
       body(*policy);
       return;
     }
     std::shared_ptr<policy::Policy> owned = policy;
-    if (!calls_->Run([owned, body] { body(*owned); }, options_.act_timeout_s)) {
-      ++abandoned_;
-      policy_.reset();  // the abandoned call still uses it; the next episode builds a new one
-      policy_built_ = false;
-      calls_ = std::make_unique<CallThread>();
-      throw PolicyTimeout("policy call took longer than " + std::to_string(options_.act_timeout_s) + " s");
+    if (!runner.calls_->Run([owned, body] { body(*owned); }, options.act_timeout_s)) {
+      ++runner.abandoned_;
+      runner.policy_.reset();  // the abandoned call still uses it; the next episode builds a new one
+      runner.policy_built_ = false;
+      runner.calls_ = std::make_unique<CallThread>();
+      throw PolicyTimeout("policy call took longer than " + std::to_string(options.act_timeout_s) + " s");
     }
-  };
+  }
 
-  std::unique_ptr<GifWriter> gif;
-  std::string gif_partial;
-  auto finish_video = [&] {
+  // The whole episode after its set-up; every exception but SetupError becomes its failure.
+  void Play() {
+    try {
+      ResetWorld();
+      const double sim_t0 = world.sim().time();
+      if (r.failure == Failure::kNone) {
+        const policy::TaskDescription d = DescribeTask();
+        StartVideo();
+        ResetPolicy(d);
+        for (int step = 0; r.failure == Failure::kNone && !r.success && step < options.episode_length; ++step)
+          Step(step);
+        if (r.failure == Failure::kNone && !r.success) {
+          Fail(Failure::kMaxSteps, "not solved after " + std::to_string(options.episode_length) + " actions");
+        }
+      }
+      r.timings.sim_s = world.sim().time() - sim_t0;
+    } catch (const SetupError&) {
+      throw;
+    } catch (const std::exception& e) {
+      Fail(Failure::kSimulationError, std::string("unexpected: ") + e.what());
+    }
+  }
+
+  // Episode set-up: the task's initial state for the record's variation and seed.
+  void ResetWorld() {
+    const Clock::time_point t_reset = Clock::now();
+    try {
+      world.Reset(r.variation, r.seed);
+    } catch (const tasks::PlacementError& e) {
+      Fail(Failure::kResetFailed, e.what());
+    } catch (const sim::SimulationError& e) {
+      Fail(Failure::kSimulationError, std::string("during set-up: ") + e.what());
+    } catch (const std::exception& e) {
+      Fail(Failure::kResetFailed, e.what());
+    }
+    r.timings.reset_s = Seconds(t_reset);
+    sim::TakeMujocoWarnings();
+  }
+
+  // What the policy is told about the episode (and the record's instruction).
+  policy::TaskDescription DescribeTask() {
+    const std::vector<std::string> instructions = world.Instructions();
+    r.instruction = instructions.empty() ? "" : instructions[0];
+    policy::TaskDescription d;
+    d.task = spec.task;
+    d.variation = r.variation;
+    d.episode_index = spec.episode;
+    d.episode_seed = r.seed;
+    d.seed_index = spec.seed_index;
+    d.instruction = r.instruction;
+    d.instructions = instructions;
+    d.cameras = options.cameras;
+    d.image_width = d.image_height = options.image_size;
+    d.workspace = world.executor().options().bounds;
+    d.scene_bounds = options.scene_bounds;
+    d.episode_length = options.episode_length;
+    if (policy->privileged()) d.expert_keyframes = world.task().Expert(world.episode());
+    return d;
+  }
+
+  // With --video: a GIF of the front camera, one frame now and one at every control tick.
+  void StartVideo() {
+    if (!w.video) return;
+    std::filesystem::create_directories(options.out_dir + "/videos");
+    gif_partial = options.out_dir + "/videos/.partial-" + std::to_string(::getpid()) + ".gif";
+    gif = std::make_unique<GifWriter>(gif_partial, options.image_size, options.image_size, 5);
+    sim::Renderer* video = w.video.get();
+    GifWriter* g = gif.get();
+    tasks::TaskWorld* tw = &world;
+    auto frame = [video, g, tw] { g->AddFrame(video->RenderCamera(tw->sim().data(), "front").rgb); };
+    frame();
+    world.set_tick_observer([frame](const sim::Simulation&) { frame(); });
+  }
+
+  void ResetPolicy(const policy::TaskDescription& d) {
+    try {
+      Call([d](policy::Policy& p) { p.Reset(d); });
+    } catch (const PolicyTimeout& e) {
+      Fail(Failure::kPolicyTimeout, std::string("Reset: ") + e.what());
+    } catch (const std::exception& e) {
+      Fail(Failure::kPolicyError, std::string("Reset threw: ") + e.what());
+    }
+  }
+
+  // One keyframe action: observation, the policy's action, its execution (success is checked at
+  // every control tick and after the action).
+  void Step(int step) {
+    auto obs = std::make_shared<sim::Observation>();
+    const Clock::time_point t_obs = Clock::now();
+    if (w.observer) {
+      *obs = sim::Observe(world.sim(), *w.observer);
+      render_ms_sum += 1e3 * Seconds(t_obs);
+      ++renders;
+    } else {
+      obs->time = world.sim().time();
+      obs->low_dim = sim::ReadLowDim(world.sim());
+    }
+    auto action = std::make_shared<planner::KeyframeAction>();
+    auto ms = std::make_shared<double>(0.0);
+    const Clock::time_point t_act = Clock::now();
+    try {
+      Call([obs, action, ms](policy::Policy& p) {
+        const Clock::time_point t = Clock::now();
+        *action = p.Act(*obs);
+        *ms = 1e3 * Seconds(t);
+      });
+    } catch (const PolicyTimeout& e) {
+      *ms = 1e3 * Seconds(t_act);
+      Fail(Failure::kPolicyTimeout, "step " + std::to_string(step) + ": " + e.what());
+    } catch (const std::exception& e) {
+      *ms = 1e3 * Seconds(t_act);
+      Fail(Failure::kPolicyError, "step " + std::to_string(step) + ": Act threw: " + e.what());
+    }
+    policy_ms_sum += *ms;
+    r.timings.policy_ms_max = std::max(r.timings.policy_ms_max, *ms);
+    ++policy_calls;
+    if (r.failure != Failure::kNone) return;
+    if (!Finite(*action)) {
+      Fail(Failure::kPolicyNan, "step " + std::to_string(step) + ": non-finite action " + Describe(*action));
+      return;
+    }
+    const tasks::StepOutcome out = world.Step(*action);
+    ++actions;
+    const double plan_ms = 1e3 * (out.action.ik_seconds + out.action.planning_seconds);
+    planning_ms_sum += plan_ms;
+    r.timings.planning_ms_max = std::max(r.timings.planning_ms_max, plan_ms);
+    r.action_status.push_back(planner::ActionStatusName(out.action.status));
+    r.success = out.success;
+    std::string warning;
+    const int warnings = sim::TakeMujocoWarnings(&warning);
+    if (const Failure f = ActionFailure(out.action.status); f != Failure::kNone) {
+      Fail(f, "step " + std::to_string(step) + ": " + out.action.message);
+    }
+    if (r.failure == Failure::kNone && warnings > 0) {
+      Fail(Failure::kSimulationError, "step " + std::to_string(step) + ": MuJoCo warning: " + warning);
+    }
+  }
+
+  // The GIF under its final name (episode and outcome); a failure to write it goes into the detail.
+  void FinishVideo() {
     if (!gif) return;
     std::string name = spec.task + "_v" + std::to_string(r.variation) + "_ep" + std::to_string(spec.episode);
     if (spec.seed_index > 0) name += "_s" + std::to_string(spec.seed_index);
@@ -259,148 +424,53 @@ EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
     name += r.success ? "_success.gif" : "_fail.gif";
     try {
       gif->Close();
-      std::filesystem::rename(gif_partial, options_.out_dir + "/videos/" + name);
+      std::filesystem::rename(gif_partial, options.out_dir + "/videos/" + name);
       r.video = "videos/" + name;
     } catch (const std::exception& e) {
       r.failure_detail += (r.failure_detail.empty() ? "" : "; ") + std::string("video not written: ") + e.what();
     }
     gif.reset();
     world.set_tick_observer({});
-  };
-  auto fail = [&](const std::string& reason, const std::string& detail) {
-    r.success = false;
-    r.failure = reason;
-    r.failure_detail = detail;
-  };
+  }
 
+  // Steps taken, the video, and the timings (wall time since `start`).
+  void Finish(Clock::time_point start) {
+    r.steps = world.steps_taken();
+    FinishVideo();
+    r.timings.policy_ms_mean = policy_calls ? policy_ms_sum / policy_calls : 0;
+    r.timings.planning_ms_mean = actions ? planning_ms_sum / actions : 0;
+    r.timings.render_ms_mean = renders ? render_ms_sum / renders : 0;
+    r.timings.wall_s = Seconds(start);
+  }
+
+  EpisodeRunner& runner;
+  const RunnerOptions& options;
+  const EpisodeSpec& spec;
+  World& w;
+  tasks::TaskWorld& world;
+  EpisodeRecord& r;
+  std::shared_ptr<policy::Policy> policy;  // this episode's; an abandoned call keeps its own reference
+  std::unique_ptr<GifWriter> gif;
+  std::string gif_partial;
   double policy_ms_sum = 0, planning_ms_sum = 0, render_ms_sum = 0;
   int policy_calls = 0, renders = 0, actions = 0;
-  try {
-    // Episode set-up.
-    const Clock::time_point t_reset = Clock::now();
-    try {
-      world.Reset(r.variation, r.seed);
-    } catch (const tasks::PlacementError& e) {
-      fail("reset_failed", e.what());
-    } catch (const sim::SimulationError& e) {
-      fail("simulation_error", std::string("during set-up: ") + e.what());
-    } catch (const std::exception& e) {
-      fail("reset_failed", e.what());
-    }
-    r.timings.reset_s = Seconds(t_reset);
-    sim::TakeMujocoWarnings();
-    const double sim_t0 = world.sim().time();
-    if (r.failure.empty()) {
-      const std::vector<std::string> instructions = world.Instructions();
-      r.instruction = instructions.empty() ? "" : instructions[0];
-      policy::TaskDescription d;
-      d.task = spec.task;
-      d.variation = r.variation;
-      d.episode_index = spec.episode;
-      d.episode_seed = r.seed;
-      d.seed_index = spec.seed_index;
-      d.instruction = r.instruction;
-      d.instructions = instructions;
-      d.cameras = options_.cameras;
-      d.image_width = d.image_height = options_.image_size;
-      d.workspace = world.executor().options().bounds;
-      d.scene_bounds = options_.scene_bounds;
-      d.episode_length = options_.episode_length;
-      if (policy->privileged()) d.expert_keyframes = world.task().Expert(world.episode());
+};
 
-      if (w.video) {
-        std::filesystem::create_directories(options_.out_dir + "/videos");
-        gif_partial = options_.out_dir + "/videos/.partial-" + std::to_string(::getpid()) + ".gif";
-        gif = std::make_unique<GifWriter>(gif_partial, options_.image_size, options_.image_size, 5);
-        sim::Renderer* video = w.video.get();
-        GifWriter* g = gif.get();
-        auto frame = [video, g, &world] { g->AddFrame(video->RenderCamera(world.sim().data(), "front").rgb); };
-        frame();
-        world.set_tick_observer([frame](const sim::Simulation&) { frame(); });
-      }
-
-      try {
-        call([d](policy::Policy& p) { p.Reset(d); });
-      } catch (const PolicyTimeout& e) {
-        fail("policy_timeout", std::string("Reset: ") + e.what());
-      } catch (const std::exception& e) {
-        fail("policy_error", std::string("Reset threw: ") + e.what());
-      }
-
-      for (int step = 0; r.failure.empty() && !r.success && step < options_.episode_length; ++step) {
-        // Observation.
-        auto obs = std::make_shared<sim::Observation>();
-        const Clock::time_point t_obs = Clock::now();
-        if (w.observer) {
-          *obs = sim::Observe(world.sim(), *w.observer);
-          render_ms_sum += 1e3 * Seconds(t_obs);
-          ++renders;
-        } else {
-          obs->time = world.sim().time();
-          obs->low_dim = sim::ReadLowDim(world.sim());
-        }
-        // Policy.
-        auto action = std::make_shared<planner::KeyframeAction>();
-        auto ms = std::make_shared<double>(0.0);
-        const Clock::time_point t_act = Clock::now();
-        try {
-          call([obs, action, ms](policy::Policy& p) {
-            const Clock::time_point t = Clock::now();
-            *action = p.Act(*obs);
-            *ms = 1e3 * Seconds(t);
-          });
-        } catch (const PolicyTimeout& e) {
-          *ms = 1e3 * Seconds(t_act);
-          fail("policy_timeout", "step " + std::to_string(step) + ": " + e.what());
-        } catch (const std::exception& e) {
-          *ms = 1e3 * Seconds(t_act);
-          fail("policy_error", "step " + std::to_string(step) + ": Act threw: " + e.what());
-        }
-        policy_ms_sum += *ms;
-        r.timings.policy_ms_max = std::max(r.timings.policy_ms_max, *ms);
-        ++policy_calls;
-        if (!r.failure.empty()) break;
-        if (!Finite(*action)) {
-          fail("policy_nan", "step " + std::to_string(step) + ": non-finite action " + Describe(*action));
-          break;
-        }
-        // Execution: success is checked at every control tick and after the action.
-        const tasks::StepOutcome out = world.Step(*action);
-        ++actions;
-        const double plan_ms = 1e3 * (out.action.ik_seconds + out.action.planning_seconds);
-        planning_ms_sum += plan_ms;
-        r.timings.planning_ms_max = std::max(r.timings.planning_ms_max, plan_ms);
-        r.action_status.push_back(planner::ActionStatusName(out.action.status));
-        r.success = out.success;
-        std::string warning;
-        const int warnings = sim::TakeMujocoWarnings(&warning);
-        switch (out.action.status) {
-          case planner::ActionStatus::kOk:
-          case planner::ActionStatus::kUnsettled:
-            break;
-          default:
-            fail(planner::ActionStatusName(out.action.status), "step " + std::to_string(step) + ": " + out.action.message);
-        }
-        if (r.failure.empty() && warnings > 0) {
-          fail("simulation_error", "step " + std::to_string(step) + ": MuJoCo warning: " + warning);
-        }
-      }
-      if (r.failure.empty() && !r.success) {
-        fail("max_steps", "not solved after " + std::to_string(options_.episode_length) + " actions");
-      }
-    }
-    r.timings.sim_s = world.sim().time() - sim_t0;
-  } catch (const SetupError&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail("simulation_error", std::string("unexpected: ") + e.what());
+EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
+  EpisodeRecord r = PlannedRecord(options_, spec);
+  PolicyFor(spec.seed_index, r);
+  World& w = WorldFor(spec.task);
+  const Clock::time_point start = Clock::now();  // the episode's wall time leaves out compiling the scene
+  const int n_var = w.world->task().variation_count();
+  DrawVariation(r, n_var);
+  if (r.variation >= n_var) {
+    throw SetupError("variation " + std::to_string(r.variation) + " of task " + spec.task +
+                     " is out of range; expected 0.." + std::to_string(n_var - 1));
   }
-  r.steps = world.steps_taken();
-  finish_video();
-  r.timings.policy_ms_mean = policy_calls ? policy_ms_sum / policy_calls : 0;
-  r.timings.planning_ms_mean = actions ? planning_ms_sum / actions : 0;
-  r.timings.render_ms_mean = renders ? render_ms_sum / renders : 0;
-  r.timings.wall_s = Seconds(start);
+  if (!calls_ && options_.act_timeout_s > 0) calls_ = std::make_unique<CallThread>();
+  Episode episode(*this, spec, w, r);
+  episode.Play();
+  episode.Finish(start);
   return r;
 }
 

@@ -32,7 +32,7 @@ struct EpisodeSpec {
 };
 
 struct RunnerOptions {
-  std::string method;      // row label; "" means the policy name
+  std::string method;  // row label; "" means the policy name
   std::string policy = "oracle";
   std::map<std::string, std::string> policy_options;
   std::string checkpoint;  // "{seed}" is replaced by the seed index
@@ -41,9 +41,9 @@ struct RunnerOptions {
   std::vector<std::string> observation = {"rgb", "depth", "point_cloud"};
   int image_size = 128;
   std::vector<double> scene_bounds;  // passed on to the policy
-  double act_timeout_s = 60;  // per Reset/Act call; <= 0: no limit (and no helper thread)
-  bool video = false;         // GIF of the front camera at every control tick
-  std::string out_dir = ".";  // videos go to OUT/videos/
+  double act_timeout_s = 60;         // per Reset/Act call; <= 0: no limit (and no helper thread)
+  bool video = false;                // GIF of the front camera at every control tick
+  std::string out_dir = ".";         // videos go to OUT/videos/
 };
 
 // The set-up cannot work at all (no such policy, unreadable checkpoint, scene that does not
@@ -55,6 +55,14 @@ class SetupError : public std::runtime_error {
 
 // The checkpoint path for a seed index ("{seed}" replaced).
 std::string CheckpointForSeed(const std::string& pattern, int seed_index);
+
+// The record of an episode before it runs: what was evaluated (method, policy, options, checkpoint
+// path, protocol, setting, perturbations, task, variation mode, episode, seeds, episode length),
+// hence its RecordKey. A variation drawn from the seed is left at -1 (see DrawVariation).
+EpisodeRecord PlannedRecord(const RunnerOptions& options, const EpisodeSpec& spec);
+// Sets the variation of a planned record whose variation is drawn from its seed
+// (tasks::VariationForSeed); a fixed one is kept.
+void DrawVariation(EpisodeRecord& record, int variation_count);
 
 class EpisodeRunner {
  public:
@@ -72,6 +80,7 @@ class EpisodeRunner {
  private:
   struct World;
   class CallThread;
+  struct Episode;  // the state of the episode being run, and its steps
   World& WorldFor(const std::string& task);
   void PolicyFor(int seed_index, EpisodeRecord& record);
 

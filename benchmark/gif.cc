@@ -168,8 +168,8 @@ void GifWriter::AddFrame(const std::vector<uint8_t>& rgb) {
   std::vector<uint8_t> indices(pixels);
   for (size_t i = 0; i < pixels; ++i) indices[i] = GifPaletteIndex(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
   // Graphic control extension (frame delay, no transparency), image descriptor, image data.
-  const uint8_t control[] = {0x21, 0xF9, 0x04, 0x04, static_cast<uint8_t>(delay_ & 0xFF),
-                             static_cast<uint8_t>((delay_ >> 8) & 0xFF), 0, 0};
+  const uint8_t control[] = {
+      0x21, 0xF9, 0x04, 0x04, static_cast<uint8_t>(delay_ & 0xFF), static_cast<uint8_t>((delay_ >> 8) & 0xFF), 0, 0};
   std::fwrite(control, 1, sizeof control, file_);
   std::fputc(0x2C, file_);
   Put16(file_, 0);

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "perturbations/factors.h"
 #include "sim/scene.h"
 #include "tasks/registry.h"
 
@@ -17,11 +18,6 @@ namespace mjbench::benchmark {
 namespace {
 
 using nlohmann::json;
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 std::string Join(const std::vector<std::string>& items, const char* sep = ", ") {
   std::string out;
@@ -85,7 +81,8 @@ class Fields {
     if (!v->is_array()) Fail("field '" + key + "' must be an array of strings, got " + v->dump());
     std::vector<std::string> out;
     for (const json& item : *v) {
-      if (!item.is_string()) Fail("field '" + key + "' must be an array of strings; element " + item.dump() + " is not");
+      if (!item.is_string())
+        Fail("field '" + key + "' must be an array of strings; element " + item.dump() + " is not");
       out.push_back(item.get<std::string>());
     }
     return out;
@@ -136,8 +133,8 @@ std::vector<std::string> BuiltinProtocolNames() {
 
 Protocol LoadProtocol(const std::string& name_or_path) {
   std::string path = name_or_path;
-  const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                               (name_or_path.size() > 5 && name_or_path.ends_with(".json"));
+  const bool looks_like_path =
+      name_or_path.find('/') != std::string::npos || (name_or_path.size() > 5 && name_or_path.ends_with(".json"));
   if (!looks_like_path) {
     path = ProtocolDir() + "/" + name_or_path + ".json";
     if (!std::filesystem::exists(path)) {
@@ -187,7 +184,8 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
   p.image_size = f.PositiveInt("image_size", p.image_size);
   if (p.image_size < 16 || p.image_size > 1024) f.Fail("field 'image_size' must be in 16..1024");
   if (const json* b = f.Find("scene_bounds")) {
-    if (!b->is_array() || b->size() != 6 || !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
+    if (!b->is_array() || b->size() != 6 ||
+        !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
       f.Fail("field 'scene_bounds' must be 6 numbers (x, y, z min, then max), got " + b->dump());
     }
     p.scene_bounds = b->get<std::vector<double>>();
@@ -205,9 +203,10 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
       Fields s((*settings)[i], where + ": settings[" + std::to_string(i) + "]");
       Setting setting;
       setting.name = s.String("name", "", true);
-      if (setting.name.empty() || !names.insert(setting.name).second) s.Fail("setting names must be unique and non-empty");
+      if (setting.name.empty() || !names.insert(setting.name).second)
+        s.Fail("setting names must be unique and non-empty");
       try {
-        setting.perturbations = ParsePerturbations(s.Strings("perturbations", {}));
+        setting.perturbations = perturbations::ParseFactors(s.Strings("perturbations", {}));
       } catch (const std::invalid_argument& e) {
         s.Fail(e.what());
       }
@@ -222,6 +221,15 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
   return p;
 }
 
+std::vector<std::string> SuitesOf(const std::string& task) {
+  std::vector<std::string> suites;
+  for (const std::string& name : BuiltinProtocolNames()) {
+    const Protocol p = LoadProtocol(name);
+    if (std::find(p.tasks.begin(), p.tasks.end(), task) != p.tasks.end()) suites.push_back(p.name);
+  }
+  return suites;
+}
+
 std::vector<std::string> UnregisteredTasks(const Protocol& protocol) {
   std::vector<std::string> missing;
   for (const std::string& t : protocol.tasks) {
@@ -234,51 +242,8 @@ void RequireRegisteredTasks(const Protocol& protocol) {
   const std::vector<std::string> missing = UnregisteredTasks(protocol);
   if (missing.empty()) return;
   throw std::invalid_argument("protocol " + protocol.name + " names " + std::to_string(missing.size()) + " of its " +
-                              std::to_string(protocol.tasks.size()) + " tasks that are not registered: " + Join(missing) +
-                              " (registered: " + Join(tasks::TaskNames()) + ")");
-}
-
-const std::vector<std::string>& PerturbationNames() {
-  // rlbench.md 6.2 in index order; idx 0 (none), 13 and 15 (RLBench variations) are not factors.
-  static const std::vector<std::string> names = {
-      "All",         "MO_Color",      "RO_Color",           "MO_Texture", "RO_Texture",      "MO_Size",
-      "RO_Size",     "Light_Color",   "Table_Color",        "Table_Texture", "Distractor",   "Background_Texture",
-      "Camera_Pose", "Object_Friction", "Object_Mass"};
-  return names;
-}
-
-std::vector<std::string> ParsePerturbations(const std::vector<std::string>& items) {
-  const auto& valid = PerturbationNames();
-  std::vector<bool> chosen(valid.size(), false);
-  for (const std::string& item : items) {
-    std::stringstream list(item);
-    std::string name;
-    while (std::getline(list, name, ',')) {
-      if (name.empty()) continue;
-      size_t i = 0;
-      while (i < valid.size() && Lower(valid[i]) != Lower(name)) ++i;
-      if (i == valid.size()) {
-        throw std::invalid_argument("unknown perturbation '" + name + "'; COLOSSEUM factors: " + Join(valid));
-      }
-      chosen[i] = true;
-    }
-  }
-  if (chosen[0]) return {"All"};
-  std::vector<std::string> out;
-  for (size_t i = 0; i < valid.size(); ++i) {
-    if (chosen[i]) out.push_back(valid[i]);
-  }
-  return out;
-}
-
-std::string SettingName(const std::vector<std::string>& perturbations) {
-  if (perturbations.size() == 1 && perturbations[0] == "All") return "all_perturbations";
-  std::string name;
-  for (const std::string& p : perturbations) {
-    if (!name.empty()) name += '+';
-    name += Lower(p);
-  }
-  return name;
+                              std::to_string(protocol.tasks.size()) + " tasks that are not registered: " +
+                              Join(missing) + " (registered: " + Join(tasks::TaskNames()) + ")");
 }
 
 }  // namespace mjbench::benchmark

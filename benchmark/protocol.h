@@ -33,9 +33,9 @@ struct Setting {
 struct Protocol {
   std::string name;
   std::string description;
-  std::string source;      // where the protocol comes from (paper, config file)
-  std::string file;        // the file it was read from ("" when built in code)
-  std::string reference;   // key of the paper's table in results/data/paper_tables.json, or ""
+  std::string source;     // where the protocol comes from (paper, config file)
+  std::string file;       // the file it was read from ("" when built in code)
+  std::string reference;  // key of the paper's table in results/data/paper_tables.json, or ""
   std::vector<std::string> tasks;
   std::vector<std::string> cameras = {"front", "left_shoulder", "right_shoulder", "wrist"};
   std::vector<std::string> observation = {"rgb", "depth", "point_cloud"};
@@ -56,19 +56,13 @@ std::vector<std::string> BuiltinProtocolNames();
 Protocol LoadProtocol(const std::string& name_or_path);
 Protocol ParseProtocol(const std::string& json_text, const std::string& file);
 
+// The built-in protocols that list a task: suite membership is written only in the protocol
+// files (benchmark/protocols/*.json), never in the tasks.
+std::vector<std::string> SuitesOf(const std::string& task);
+
 // Tasks of the protocol that are not registered (in the protocol's order).
 std::vector<std::string> UnregisteredTasks(const Protocol& protocol);
 // Throws std::invalid_argument naming every unregistered task of the protocol.
 void RequireRegisteredTasks(const Protocol& protocol);
-
-// COLOSSEUM's perturbation factors (rlbench.md 6.2), in its index order, plus "All" (all_mixed).
-const std::vector<std::string>& PerturbationNames();
-// Canonicalises names (case-insensitive, comma lists allowed), removes duplicates and orders them
-// as PerturbationNames(); "All" absorbs the others. Throws std::invalid_argument naming an
-// unknown factor and listing the valid ones.
-std::vector<std::string> ParsePerturbations(const std::vector<std::string>& names);
-// The setting name of a perturbation list: "" for none, "all_perturbations" for All, else the
-// lower-case factor names joined by '+' (as COLOSSEUM's settings are named in Table IV).
-std::string SettingName(const std::vector<std::string>& perturbations);
 
 }  // namespace mjbench::benchmark

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <set>
 #include <stdexcept>
 
@@ -40,11 +41,66 @@ T GetOr(const json& j, const char* key, T fallback) {
 
 const char* Version() { return MJBENCH_VERSION; }
 
+const std::vector<Failure>& AllFailures() {
+  static const std::vector<Failure> all = {
+      Failure::kNone,           Failure::kMaxSteps,        Failure::kInvalidAction,   Failure::kIkFailed,
+      Failure::kPlanningFailed, Failure::kPlanningTimeout, Failure::kSimulationError, Failure::kPolicyError,
+      Failure::kPolicyNan,      Failure::kPolicyTimeout,   Failure::kResetFailed,     Failure::kWorkerCrashed};
+  return all;
+}
+
+const char* FailureName(Failure failure) {
+  switch (failure) {
+    case Failure::kNone:
+      return "";
+    case Failure::kMaxSteps:
+      return "max_steps";
+    case Failure::kInvalidAction:
+      return "invalid_action";
+    case Failure::kIkFailed:
+      return "ik_failed";
+    case Failure::kPlanningFailed:
+      return "planning_failed";
+    case Failure::kPlanningTimeout:
+      return "planning_timeout";
+    case Failure::kSimulationError:
+      return "simulation_error";
+    case Failure::kPolicyError:
+      return "policy_error";
+    case Failure::kPolicyNan:
+      return "policy_nan";
+    case Failure::kPolicyTimeout:
+      return "policy_timeout";
+    case Failure::kResetFailed:
+      return "reset_failed";
+    case Failure::kWorkerCrashed:
+      return "worker_crashed";
+  }
+  return "";
+}
+
+Failure ParseFailure(const std::string& name) {
+  std::string valid;
+  for (Failure f : AllFailures()) {
+    if (name == FailureName(f)) return f;
+    if (f != Failure::kNone) valid += std::string(valid.empty() ? "" : ", ") + FailureName(f);
+  }
+  throw std::invalid_argument("unknown failure '" + name + "'; expected \"\" (success) or one of: " + valid);
+}
+
+std::ostream& operator<<(std::ostream& out, Failure failure) {
+  return out << (failure == Failure::kNone ? "none" : FailureName(failure));
+}
+
 json ToJson(const EpisodeRecord& r) {
-  json t = {{"policy_ms_mean", r.timings.policy_ms_mean}, {"policy_ms_max", r.timings.policy_ms_max},
-            {"planning_ms_mean", r.timings.planning_ms_mean}, {"planning_ms_max", r.timings.planning_ms_max},
-            {"render_ms_mean", r.timings.render_ms_mean}, {"reset_s", r.timings.reset_s},
-            {"sim_s", r.timings.sim_s}, {"wall_s", r.timings.wall_s}};
+  json t = {{"policy_ms_mean", r.timings.policy_ms_mean},
+            {"policy_ms_max", r.timings.policy_ms_max},
+            {"planning_ms_mean", r.timings.planning_ms_mean},
+            {"planning_ms_max", r.timings.planning_ms_max},
+            {"render_ms_mean", r.timings.render_ms_mean},
+            {"reset_s", r.timings.reset_s},
+            {"sim_s", r.timings.sim_s},
+            {"wall_s", r.timings.wall_s}};
   return json{{"method", r.method},
               {"policy", r.policy},
               {"policy_options", r.policy_options},
@@ -65,7 +121,7 @@ json ToJson(const EpisodeRecord& r) {
               {"episode_length", r.episode_length},
               {"success", r.success},
               {"steps", r.steps},
-              {"failure", r.failure},
+              {"failure", FailureName(r.failure)},
               {"failure_detail", r.failure_detail},
               {"action_status", r.action_status},
               {"instruction", r.instruction},
@@ -97,7 +153,12 @@ EpisodeRecord RecordFromJson(const json& j) {
   r.episode_length = GetOr<int>(j, "episode_length", 25);
   r.success = Get<bool>(j, "success");
   r.steps = Get<int>(j, "steps");
-  r.failure = GetOr<std::string>(j, "failure", "");
+  const std::string failure = GetOr<std::string>(j, "failure", "");
+  try {
+    r.failure = ParseFailure(failure);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("field 'failure': ") + e.what());
+  }
   r.failure_detail = GetOr<std::string>(j, "failure_detail", "");
   r.action_status = GetOr<std::vector<std::string>>(j, "action_status", {});
   r.instruction = GetOr<std::string>(j, "instruction", "");
@@ -124,8 +185,11 @@ std::string SerializeRecord(const EpisodeRecord& record) {
 }
 
 std::string RecordKey(const EpisodeRecord& r) {
-  const json key = {r.method,        json(r.policy_options).dump(), r.protocol,   r.setting, r.variation_mode,
-                    r.variation_mode == "fixed" ? r.variation : -1, r.base_seed, r.task,   r.seed_index, r.episode};
+  const json key = {r.method,         json(r.policy_options).dump(),
+                    r.protocol,       r.setting,
+                    r.variation_mode, r.variation_mode == "fixed" ? r.variation : -1,
+                    r.base_seed,      r.task,
+                    r.seed_index,     r.episode};
   return key.dump();
 }
 
@@ -212,7 +276,8 @@ RecordSet ReadRecords(const std::vector<std::string>& paths) {
       } catch (const json::parse_error& e) {
         std::string m = e.what();
         const size_t close = m.find("] ");
-        set.warnings.push_back(where + "corrupt record skipped: " + (close == std::string::npos ? m : m.substr(close + 2)));
+        set.warnings.push_back(where +
+                               "corrupt record skipped: " + (close == std::string::npos ? m : m.substr(close + 2)));
         continue;
       } catch (const std::invalid_argument& e) {
         set.warnings.push_back(where + "corrupt record skipped: " + e.what());
@@ -236,7 +301,8 @@ std::string FileHash(const std::string& path) {
   char buffer[1 << 16];
   while (in) {
     in.read(buffer, sizeof buffer);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
+    for (std::streamsize i = 0; i < in.gcount(); ++i)
+      h = (h ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));

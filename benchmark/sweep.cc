@@ -30,8 +30,8 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 json SpecToJson(const EpisodeSpec& s) {
-  return {{"protocol", s.protocol}, {"setting", s.setting},   {"perturbations", s.perturbations},
-          {"task", s.task},         {"variation", s.variation}, {"episode", s.episode},
+  return {{"protocol", s.protocol},   {"setting", s.setting},      {"perturbations", s.perturbations},
+          {"task", s.task},           {"variation", s.variation},  {"episode", s.episode},
           {"base_seed", s.base_seed}, {"seed_index", s.seed_index}};
 }
 
@@ -86,7 +86,10 @@ void CloseOtherDescriptors(int keep_a, int keep_b) {
       const EpisodeRecord r = runner.Run(SpecFromJson(json::parse(line)));
       // A policy call that overran still runs on its thread: retire, a new process takes over.
       const bool retire = runner.abandoned_calls() > 0;
-      if (!WriteAll(result_fd, json{{"record", ToJson(r)}, {"retire", retire}}.dump(-1, ' ', false, json::error_handler_t::replace) + "\n")) ::_exit(1);
+      if (!WriteAll(result_fd, json{{"record", ToJson(r)}, {"retire", retire}}.dump(-1, ' ', false,
+                                                                                    json::error_handler_t::replace) +
+                                   "\n"))
+        ::_exit(1);
       if (retire) ::_exit(0);
     }
   } catch (const std::exception& e) {
@@ -101,8 +104,8 @@ struct Worker {
   int job_fd = -1;     // main writes specs
   int result_fd = -1;  // main reads records
   std::string buffer;
-  int job = -1;        // index into the pending list, -1 when idle
-  std::string task;    // the task whose world it holds
+  int job = -1;           // index into the pending list, -1 when idle
+  std::string task;       // the task whose world it holds
   bool retiring = false;  // said it exits after its last record
 };
 
@@ -134,7 +137,8 @@ Worker Spawn(const RunnerOptions& options) {
 }
 
 std::string ExitDescription(int status) {
-  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
   return "ended";
 }
@@ -197,22 +201,14 @@ std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int e
 }
 
 std::string SpecKey(const RunnerOptions& runner, const EpisodeSpec& spec) {
-  EpisodeRecord r;
-  r.method = runner.method.empty() ? runner.policy : runner.method;
-  r.policy_options = runner.policy_options;
-  r.protocol = spec.protocol;
-  r.setting = spec.setting;
-  r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
-  r.variation = spec.variation;
-  r.base_seed = spec.base_seed;
-  r.task = spec.task;
-  r.seed_index = spec.seed_index;
-  r.episode = spec.episode;
-  return RecordKey(r);
+  return RecordKey(PlannedRecord(runner, spec));
 }
 
-SweepSummary RunSweep(SweepOptions o) {
-  const Clock::time_point start = Clock::now();
+namespace {
+
+// Checks the sweep's options and completes the runner's from the protocol. Unknown policies and
+// options, and missing checkpoints, fail here, before any fork.
+void PrepareOptions(SweepOptions& o) {
   RequireRegisteredTasks(o.protocol);
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
     throw std::invalid_argument("shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) +
@@ -226,8 +222,7 @@ SweepSummary RunSweep(SweepOptions o) {
   ro.observation = o.protocol.observation;
   ro.image_size = o.protocol.image_size;
   ro.scene_bounds = o.protocol.scene_bounds;
-  const std::string& dir = ro.out_dir;
-  { EpisodeRunner check(ro); }  // unknown policies and options fail here, before any fork
+  { EpisodeRunner check(ro); }
   if (!ro.checkpoint.empty()) {
     const int seeds_to_check = o.seeds > 0 ? o.seeds : o.protocol.seeds;
     for (int s = 0; s < seeds_to_check; ++s) {
@@ -235,8 +230,18 @@ SweepSummary RunSweep(SweepOptions o) {
       if (!std::filesystem::is_regular_file(c)) throw std::invalid_argument("checkpoint " + c + " does not exist");
     }
   }
+}
 
-  SweepSummary summary;
+// The planned episodes whose records are not in the folder yet, per task in plan order.
+struct PendingEpisodes {
+  std::vector<std::string> task_order;
+  std::map<std::string, std::deque<EpisodeSpec>> by_task;
+  int total = 0;
+};
+
+// Reads the records already in the folder (warning about bad lines) and plans what is left.
+PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary) {
+  const std::string& dir = o.runner.out_dir;
   std::filesystem::create_directories(dir);
   RecordSet existing = ReadRecords({dir});
   summary.warnings = existing.warnings;
@@ -245,43 +250,61 @@ SweepSummary RunSweep(SweepOptions o) {
   for (const EpisodeRecord& r : existing.records) done.insert(RecordKey(r));
 
   const std::vector<EpisodeSpec> plan =
-      PlanEpisodes(o.protocol, o.seeds > 0 ? o.seeds : o.protocol.seeds, o.episodes > 0 ? o.episodes : o.protocol.eval_episodes,
-                   o.base_seed, o.shard_index, o.shard_count);
+      PlanEpisodes(o.protocol, o.seeds > 0 ? o.seeds : o.protocol.seeds,
+                   o.episodes > 0 ? o.episodes : o.protocol.eval_episodes, o.base_seed, o.shard_index, o.shard_count);
   summary.planned = static_cast<int>(plan.size());
-  // Pending episodes per task, in plan order.
-  std::vector<std::string> task_order;
-  std::map<std::string, std::deque<EpisodeSpec>> pending;
-  int total_pending = 0;
+  PendingEpisodes pending;
   for (const EpisodeSpec& s : plan) {
-    if (done.count(SpecKey(ro, s))) {
+    if (done.count(SpecKey(o.runner, s))) {
       ++summary.already_done;
       continue;
     }
-    if (!pending.count(s.task)) task_order.push_back(s.task);
-    pending[s.task].push_back(s);
-    ++total_pending;
+    if (!pending.by_task.count(s.task)) pending.task_order.push_back(s.task);
+    pending.by_task[s.task].push_back(s);
+    ++pending.total;
   }
-  RecordWriter writer(dir + "/" + RecordsFileName(o.shard_index, o.shard_count));
-  if (total_pending == 0) {
-    if (o.progress) {
-      std::fprintf(stderr, "%s: all %d episodes already recorded in %s\n", o.protocol.name.c_str(), summary.planned,
-                   dir.c_str());
-    }
-    summary.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-    return summary;
+  return pending;
+}
+
+// The record of an episode whose worker died while running it.
+EpisodeRecord CrashRecord(const RunnerOptions& ro, const EpisodeSpec& spec, int status) {
+  EpisodeRecord r = PlannedRecord(ro, spec);
+  DrawVariation(r, tasks::MakeTask(spec.task)->variation_count());
+  r.failure = Failure::kWorkerCrashed;
+  r.failure_detail = "worker " + ExitDescription(status);
+  return r;
+}
+
+// The main process's side of a sweep: hands the pending episodes to worker processes, appends the
+// records they send back, replaces workers that end, and reports progress.
+class WorkerPool {
+ public:
+  WorkerPool(const SweepOptions& o, PendingEpisodes& pending, RecordWriter& writer, SweepSummary& summary,
+             Clock::time_point start)
+      : o_(o),
+        ro_(o.runner),
+        pending_(pending),
+        writer_(writer),
+        summary_(summary),
+        start_(start),
+        queued_(pending.total) {}
+
+  // Runs every pending episode. On an exception the caller kills the workers (KillAll).
+  void Run() {
+    const int n_workers = std::min(o_.workers, pending_.total);
+    for (int i = 0; i < n_workers; ++i) workers_.push_back(Spawn(ro_));
+    in_flight_.resize(workers_.size());
+    tty_ = ::isatty(2);
+    last_progress_ = Clock::now();
+    for (size_t i = 0; i < workers_.size(); ++i) Assign(i);
+    Progress(true);
+    while (finished_ < pending_.total) Poll();
+    Progress(true);
+    if (o_.progress && tty_) std::fprintf(stderr, "\n");
   }
 
-  // A worker that dies mid-episode must not kill us with SIGPIPE.
-  struct sigaction ignore {}, previous {};
-  ignore.sa_handler = SIG_IGN;
-  ::sigaction(SIGPIPE, &ignore, &previous);
-
-  std::vector<Worker> workers;
-  std::vector<EpisodeSpec> in_flight;  // by worker slot
-  const int n_workers = std::min(o.workers, total_pending);
-  int deaths_without_progress = 0;
-  auto kill_all = [&] {
-    for (Worker& w : workers) {
+  void KillAll() {
+    for (Worker& w : workers_) {
       if (w.pid > 0) {
         ::kill(w.pid, SIGKILL);
         ::waitpid(w.pid, nullptr, 0);
@@ -290,161 +313,204 @@ SweepSummary RunSweep(SweepOptions o) {
         w.pid = -1;
       }
     }
-  };
-  try {
-    for (int i = 0; i < n_workers; ++i) workers.push_back(Spawn(ro));
-    in_flight.resize(workers.size());
-    const bool tty = ::isatty(2);
-    Clock::time_point last_progress = Clock::now();
-    int finished = 0;
-    auto progress = [&](bool force) {
-      if (!o.progress) return;
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      if (!tty && !force && std::chrono::duration<double>(Clock::now() - last_progress).count() < 10) return;
-      last_progress = Clock::now();
-      const int remaining = total_pending - finished;
-      const std::string eta = finished > 0 ? Duration(elapsed / finished * remaining) : "?";
-      std::fprintf(stderr, "%s%s: %d/%d episodes, %d successes, %.1f episodes/min, elapsed %s, ETA %s%s",
-                   tty ? "\r" : "", o.protocol.name.c_str(), summary.already_done + finished, summary.planned,
-                   summary.successes, elapsed > 0 ? 60.0 * finished / elapsed : 0.0, Duration(elapsed).c_str(),
-                   eta.c_str(), tty ? "   " : "\n");
-    };
+  }
 
-    // Next episode for a worker: its own task first, then a task nobody works on, then the
-    // task with the most episodes left.
-    auto next_for = [&](const Worker& w) -> std::string {
-      if (pending.count(w.task) && !pending[w.task].empty()) return w.task;
-      std::set<std::string> busy;
-      for (const Worker& other : workers) {
-        if (other.pid > 0 && other.job >= 0) busy.insert(other.task);
-      }
-      std::string best;
-      for (const std::string& t : task_order) {
-        if (pending[t].empty()) continue;
-        if (!busy.count(t)) return t;
-        if (best.empty() || pending[t].size() > pending[best].size()) best = t;
-      }
-      return best;
-    };
-    int queued = total_pending;
-    auto assign = [&](size_t slot) {
-      Worker& w = workers[slot];
-      if (w.pid <= 0 || w.job >= 0 || w.retiring || queued == 0) return;
-      const std::string task = next_for(w);
-      EpisodeSpec spec = pending[task].front();
-      pending[task].pop_front();
-      --queued;
-      w.job = 1;
-      w.task = task;
-      in_flight[slot] = spec;
-      // A dead worker shows up as EOF on its results pipe; the episode is handled there.
-      WriteAll(w.job_fd, SpecToJson(spec).dump() + "\n");
-    };
-    auto record = [&](const EpisodeRecord& r) {
-      writer.Append(r);
-      ++finished;
-      ++summary.run;
-      if (r.success) ++summary.successes;
-      if (!r.failure.empty()) ++summary.failures[r.failure];
-      progress(false);
-    };
-
-    for (size_t i = 0; i < workers.size(); ++i) assign(i);
-    progress(true);
-    while (finished < total_pending) {
-      std::vector<pollfd> fds;
-      std::vector<size_t> slots;
-      for (size_t i = 0; i < workers.size(); ++i) {
-        if (workers[i].pid > 0) {
-          fds.push_back({workers[i].result_fd, POLLIN, 0});
-          slots.push_back(i);
-        }
-      }
-      if (fds.empty()) throw std::runtime_error("no worker left with episodes still to run");
-      const int ready = ::poll(fds.data(), fds.size(), 1000);
-      if (ready < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
-      progress(false);
-      for (size_t f = 0; f < fds.size(); ++f) {
-        if (!(fds[f].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-        const size_t slot = slots[f];
-        Worker& w = workers[slot];
-        char buf[65536];
-        const ssize_t n = ::read(w.result_fd, buf, sizeof buf);
-        if (n < 0 && errno == EINTR) continue;
-        if (n > 0) {
-          w.buffer.append(buf, static_cast<size_t>(n));
-          for (size_t eol = w.buffer.find('\n'); eol != std::string::npos; eol = w.buffer.find('\n')) {
-            const std::string line = w.buffer.substr(0, eol);
-            w.buffer.erase(0, eol + 1);
-            const json j = json::parse(line);
-            if (j.contains("fatal")) throw SetupError(j.at("fatal").get<std::string>());
-            record(RecordFromJson(j.at("record")));
-            w.job = -1;
-            w.retiring = j.value("retire", false);
-            deaths_without_progress = 0;
-          }
-          if (!w.retiring) assign(slot);
-          continue;
-        }
-        // EOF: the worker ended. Its episode in flight, if any, is recorded as a crash.
-        int status = 0;
-        ::waitpid(w.pid, &status, 0);
+  // Idle workers see EOF on their job pipes and exit.
+  void WaitForIdleWorkers() {
+    for (Worker& w : workers_) {
+      if (w.pid > 0) {
         ::close(w.job_fd);
+        ::waitpid(w.pid, nullptr, 0);
         ::close(w.result_fd);
         w.pid = -1;
-        const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-        if (w.job >= 0) {
-          const EpisodeSpec& spec = in_flight[slot];
-          EpisodeRecord r;
-          r.method = ro.method;
-          r.policy = ro.policy;
-          r.policy_options = ro.policy_options;
-          r.checkpoint = CheckpointForSeed(ro.checkpoint, spec.seed_index);
-          r.protocol = spec.protocol;
-          r.setting = spec.setting;
-          r.perturbations = spec.perturbations;
-          r.task = spec.task;
-          r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
-          r.seed = tasks::EpisodeSeed(spec.task, tasks::Split::kTest, static_cast<uint64_t>(spec.episode), spec.base_seed);
-          r.variation = spec.variation >= 0 ? spec.variation
-                                            : tasks::VariationForSeed(r.seed, tasks::MakeTask(spec.task)->variation_count());
-          r.episode = spec.episode;
-          r.base_seed = spec.base_seed;
-          r.seed_index = spec.seed_index;
-          r.episode_length = ro.episode_length;
-          r.failure = "worker_crashed";
-          r.failure_detail = "worker " + ExitDescription(status);
-          ++summary.worker_crashes;
-          if (o.progress) std::fprintf(stderr, "\nworker %d %s during %s episode %d\n", static_cast<int>(w.pid),
-                                       ExitDescription(status).c_str(), spec.task.c_str(), spec.episode);
-          record(r);
-          w.job = -1;
-        } else if (!clean && ++deaths_without_progress > 3) {
-          throw std::runtime_error("workers keep dying before finishing an episode (last " + ExitDescription(status) + ")");
-        }
-        if (queued > 0) {
-          workers[slot] = Spawn(ro);
-          assign(slot);
-        }
       }
     }
-    progress(true);
-    if (o.progress && tty) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  void Progress(bool force) {
+    if (!o_.progress) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (!tty_ && !force && std::chrono::duration<double>(Clock::now() - last_progress_).count() < 10) return;
+    last_progress_ = Clock::now();
+    const int remaining = pending_.total - finished_;
+    const std::string eta = finished_ > 0 ? Duration(elapsed / finished_ * remaining) : "?";
+    std::fprintf(stderr, "%s%s: %d/%d episodes, %d successes, %.1f episodes/min, elapsed %s, ETA %s%s",
+                 tty_ ? "\r" : "", o_.protocol.name.c_str(), summary_.already_done + finished_, summary_.planned,
+                 summary_.successes, elapsed > 0 ? 60.0 * finished_ / elapsed : 0.0, Duration(elapsed).c_str(),
+                 eta.c_str(), tty_ ? "   " : "\n");
+  }
+
+  // Next episode's task for a worker: its own task first, then a task nobody works on, then the
+  // task with the most episodes left.
+  std::string NextTaskFor(const Worker& w) {
+    auto& by_task = pending_.by_task;
+    if (by_task.count(w.task) && !by_task[w.task].empty()) return w.task;
+    std::set<std::string> busy;
+    for (const Worker& other : workers_) {
+      if (other.pid > 0 && other.job >= 0) busy.insert(other.task);
+    }
+    std::string best;
+    for (const std::string& t : pending_.task_order) {
+      if (by_task[t].empty()) continue;
+      if (!busy.count(t)) return t;
+      if (best.empty() || by_task[t].size() > by_task[best].size()) best = t;
+    }
+    return best;
+  }
+
+  // Sends the next episode to an idle worker.
+  void Assign(size_t slot) {
+    Worker& w = workers_[slot];
+    if (w.pid <= 0 || w.job >= 0 || w.retiring || queued_ == 0) return;
+    const std::string task = NextTaskFor(w);
+    EpisodeSpec spec = pending_.by_task[task].front();
+    pending_.by_task[task].pop_front();
+    --queued_;
+    w.job = 1;
+    w.task = task;
+    in_flight_[slot] = spec;
+    // A dead worker shows up as EOF on its results pipe; the episode is handled there.
+    WriteAll(w.job_fd, SpecToJson(spec).dump() + "\n");
+  }
+
+  void Record(const EpisodeRecord& r) {
+    writer_.Append(r);
+    ++finished_;
+    ++summary_.run;
+    if (r.success) ++summary_.successes;
+    if (r.failure != Failure::kNone) ++summary_.failures[FailureName(r.failure)];
+    Progress(false);
+  }
+
+  // Waits up to a second for the workers' results and serves those that have some.
+  void Poll() {
+    std::vector<pollfd> fds;
+    std::vector<size_t> slots;
+    for (size_t i = 0; i < workers_.size(); ++i) {
+      if (workers_[i].pid > 0) {
+        fds.push_back({workers_[i].result_fd, POLLIN, 0});
+        slots.push_back(i);
+      }
+    }
+    if (fds.empty()) throw std::runtime_error("no worker left with episodes still to run");
+    const int ready = ::poll(fds.data(), fds.size(), 1000);
+    if (ready < 0 && errno != EINTR) throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
+    Progress(false);
+    for (size_t f = 0; f < fds.size(); ++f) {
+      if (fds[f].revents & (POLLIN | POLLHUP | POLLERR)) Serve(slots[f]);
+    }
+  }
+
+  void Serve(size_t slot) {
+    Worker& w = workers_[slot];
+    char buf[65536];
+    const ssize_t n = ::read(w.result_fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) return;
+    if (n > 0) {
+      TakeResults(slot, std::string(buf, static_cast<size_t>(n)));
+    } else {
+      WorkerEnded(slot);
+    }
+  }
+
+  // Records every complete line a worker sent, then gives it its next episode.
+  void TakeResults(size_t slot, const std::string& data) {
+    Worker& w = workers_[slot];
+    w.buffer.append(data);
+    for (size_t eol = w.buffer.find('\n'); eol != std::string::npos; eol = w.buffer.find('\n')) {
+      const std::string line = w.buffer.substr(0, eol);
+      w.buffer.erase(0, eol + 1);
+      const json j = json::parse(line);
+      if (j.contains("fatal")) throw SetupError(j.at("fatal").get<std::string>());
+      Record(RecordFromJson(j.at("record")));
+      w.job = -1;
+      w.retiring = j.value("retire", false);
+      deaths_without_progress_ = 0;
+    }
+    if (!w.retiring) Assign(slot);
+  }
+
+  // EOF: the worker ended. Its episode in flight, if any, is recorded as a crash; a new worker
+  // takes its place while episodes are queued.
+  void WorkerEnded(size_t slot) {
+    Worker& w = workers_[slot];
+    int status = 0;
+    ::waitpid(w.pid, &status, 0);
+    ::close(w.job_fd);
+    ::close(w.result_fd);
+    w.pid = -1;
+    const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (w.job >= 0) {
+      const EpisodeSpec& spec = in_flight_[slot];
+      const EpisodeRecord r = CrashRecord(ro_, spec, status);
+      ++summary_.worker_crashes;
+      if (o_.progress)
+        std::fprintf(stderr, "\nworker %d %s during %s episode %d\n", static_cast<int>(w.pid),
+                     ExitDescription(status).c_str(), spec.task.c_str(), spec.episode);
+      Record(r);
+      w.job = -1;
+    } else if (!clean && ++deaths_without_progress_ > 3) {
+      throw std::runtime_error("workers keep dying before finishing an episode (last " + ExitDescription(status) + ")");
+    }
+    if (queued_ > 0) {
+      workers_[slot] = Spawn(ro_);
+      Assign(slot);
+    }
+  }
+
+  const SweepOptions& o_;
+  const RunnerOptions& ro_;
+  PendingEpisodes& pending_;
+  RecordWriter& writer_;
+  SweepSummary& summary_;
+  const Clock::time_point start_;
+  std::vector<Worker> workers_;
+  std::vector<EpisodeSpec> in_flight_;  // by worker slot
+  int queued_ = 0;                      // pending episodes not handed out yet
+  int finished_ = 0;
+  int deaths_without_progress_ = 0;
+  bool tty_ = false;
+  Clock::time_point last_progress_;
+};
+
+// Runs the pending episodes on worker processes, ignoring SIGPIPE meanwhile (a worker that dies
+// mid-episode must not kill us).
+void RunOnWorkers(const SweepOptions& o, PendingEpisodes& pending, RecordWriter& writer, SweepSummary& summary,
+                  Clock::time_point start) {
+  struct sigaction ignore {
+  }, previous{};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGPIPE, &ignore, &previous);
+  WorkerPool pool(o, pending, writer, summary, start);
+  try {
+    pool.Run();
   } catch (...) {
-    kill_all();
+    pool.KillAll();
     ::sigaction(SIGPIPE, &previous, nullptr);
     throw;
   }
-  // Idle workers see EOF on their job pipes and exit.
-  for (Worker& w : workers) {
-    if (w.pid > 0) {
-      ::close(w.job_fd);
-      ::waitpid(w.pid, nullptr, 0);
-      ::close(w.result_fd);
-      w.pid = -1;
-    }
-  }
+  pool.WaitForIdleWorkers();
   ::sigaction(SIGPIPE, &previous, nullptr);
+}
+
+}  // namespace
+
+SweepSummary RunSweep(SweepOptions o) {
+  const Clock::time_point start = Clock::now();
+  PrepareOptions(o);
+  SweepSummary summary;
+  PendingEpisodes pending = FindPendingEpisodes(o, summary);
+  const std::string& dir = o.runner.out_dir;
+  RecordWriter writer(dir + "/" + RecordsFileName(o.shard_index, o.shard_count));
+  if (pending.total == 0) {
+    if (o.progress) {
+      std::fprintf(stderr, "%s: all %d episodes already recorded in %s\n", o.protocol.name.c_str(), summary.planned,
+                   dir.c_str());
+    }
+  } else {
+    RunOnWorkers(o, pending, writer, summary, start);
+  }
   summary.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return summary;
 }

@@ -20,23 +20,23 @@ namespace mjbench::benchmark {
 
 struct SweepOptions {
   Protocol protocol;
-  RunnerOptions runner;   // episode_length, cameras, observation, image_size come from the protocol
-  int seeds = 0;          // seed indices; 0: the protocol's
-  int episodes = 0;       // test episodes per task and setting; 0: the protocol's
-  uint64_t base_seed = 0; // of the test episode seeds (fixed across methods and seed indices)
+  RunnerOptions runner;    // episode_length, cameras, observation, image_size come from the protocol
+  int seeds = 0;           // seed indices; 0: the protocol's
+  int episodes = 0;        // test episodes per task and setting; 0: the protocol's
+  uint64_t base_seed = 0;  // of the test episode seeds (fixed across methods and seed indices)
   int workers = 1;
   int shard_index = 0;
   int shard_count = 1;
-  bool progress = true;   // progress lines on stderr
+  bool progress = true;  // progress lines on stderr
 };
 
 struct SweepSummary {
-  int planned = 0;         // episodes of this shard
-  int already_done = 0;    // found in the folder and skipped
-  int run = 0;             // finished in this call
-  int successes = 0;       // of those run
+  int planned = 0;       // episodes of this shard
+  int already_done = 0;  // found in the folder and skipped
+  int run = 0;           // finished in this call
+  int successes = 0;     // of those run
   int worker_crashes = 0;
-  std::map<std::string, int> failures;  // failure reason -> episodes, of those run
+  std::map<std::string, int> failures;  // FailureName -> episodes, of those run
   double wall_s = 0;
   std::vector<std::string> warnings;  // about the records read
 };
@@ -44,7 +44,7 @@ struct SweepSummary {
 // The episodes of a protocol in plan order (task, setting, seed index, episode), sharded.
 std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int episodes, uint64_t base_seed,
                                       int shard_index = 0, int shard_count = 1);
-// The key (RecordKey) the record of an episode will have.
+// The key the record of an episode will have: RecordKey(PlannedRecord(runner, spec)).
 std::string SpecKey(const RunnerOptions& runner, const EpisodeSpec& spec);
 
 // Runs the sweep into runner.out_dir. Throws std::invalid_argument for unregistered tasks, bad

@@ -5,12 +5,16 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#ifdef MJBENCH_WITH_TORCH
 #include "policy/flow2act/register.h"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"mjbench: RLBench-style keyframe manipulation benchmarks on MuJoCo, headless"};
   app.require_subcommand(1);
+#ifdef MJBENCH_WITH_TORCH
   mjbench::flow2act::RegisterFlow2ActPolicies();  // before the commands list the policy names
+#endif
   mjbench::cli::AddRenderCommand(app);
   mjbench::cli::AddTasksCommand(app);
   mjbench::cli::AddDemosCommand(app);
@@ -24,6 +28,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command that printed its outcome and fails without a message (tasks check)
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "mjbench: %s (see mjbench --help)\n", e.what());
     return 2;

@@ -2,6 +2,7 @@
 // shards: each bad input gives an error that says what is wrong and where.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -10,7 +11,9 @@
 
 #include "benchmark/protocol.h"
 #include "benchmark/sweep.h"
+#include "perturbations/factors.h"
 #include "policy/registry.h"
+#include "tasks/registry.h"
 
 namespace mjbench::benchmark {
 namespace {
@@ -86,7 +89,8 @@ TEST(ProtocolTest, MalformedFilesGiveOneLineNamingFileAndProblem) {
       {"{\"name\": \"x\", \"tasks\": [\"reach_target\"],,}", "invalid JSON"},
       {"[1, 2]", "expected a JSON object"},
       {R"({"tasks": ["reach_target"], "eval_episodes": 3, "episode_length": 5})", "field 'name' is missing"},
-      {R"({"name": "x", "tasks": "reach_target", "eval_episodes": 3, "episode_length": 5})", "'tasks' must be an array"},
+      {R"({"name": "x", "tasks": "reach_target", "eval_episodes": 3, "episode_length": 5})",
+       "'tasks' must be an array"},
       {R"({"name": "x", "tasks": ["reach_target"], "eval_episodes": -3, "episode_length": 5})",
        "'eval_episodes' must be a positive integer"},
       {R"({"name": "x", "tasks": ["reach_target"], "eval_episodes": 3})", "field 'episode_length' is missing"},
@@ -115,15 +119,16 @@ TEST(ProtocolTest, MalformedFilesGiveOneLineNamingFileAndProblem) {
 }
 
 TEST(PerturbationTest, NamesAreCanonicalisedAndUnknownOnesListTheValid) {
-  EXPECT_EQ(ParsePerturbations({"camera_pose,mo_color", "MO_Color"}), (std::vector<std::string>{"MO_Color", "Camera_Pose"}));
-  EXPECT_EQ(ParsePerturbations({"Distractor", "all"}), std::vector<std::string>{"All"});
-  EXPECT_TRUE(ParsePerturbations({}).empty());
-  const std::string e = ErrorOf([] { ParsePerturbations({"MO_Color,Gravity"}); });
+  EXPECT_EQ(perturbations::ParseFactors({"camera_pose,mo_color", "MO_Color"}),
+            (std::vector<std::string>{"MO_Color", "Camera_Pose"}));
+  EXPECT_EQ(perturbations::ParseFactors({"Distractor", "all"}), std::vector<std::string>{"All"});
+  EXPECT_TRUE(perturbations::ParseFactors({}).empty());
+  const std::string e = ErrorOf([] { perturbations::ParseFactors({"MO_Color,Gravity"}); });
   EXPECT_TRUE(Contains(e, "'Gravity'")) << e;
   EXPECT_TRUE(Contains(e, "Background_Texture")) << e;
-  EXPECT_EQ(SettingName({"All"}), "all_perturbations");
-  EXPECT_EQ(SettingName({"MO_Color", "Camera_Pose"}), "mo_color+camera_pose");
-  EXPECT_EQ(SettingName({}), "");
+  EXPECT_EQ(perturbations::SettingName({"All"}), "all_perturbations");
+  EXPECT_EQ(perturbations::SettingName({"MO_Color", "Camera_Pose"}), "mo_color+camera_pose");
+  EXPECT_EQ(perturbations::SettingName({}), "");
 }
 
 TEST(PolicyRegistryTest, UnknownPoliciesAndOptionsAreNamed) {
@@ -161,6 +166,25 @@ TEST(PlanTest, ShardsPartitionThePlan) {
   for (const char* bad : {"3/3", "-1/2", "1", "a/b", "1/0", "1/2x"}) {
     EXPECT_TRUE(Contains(ErrorOf([&] { ParseShard(bad); }), "--shard")) << bad;
   }
+}
+
+}  // namespace
+}  // namespace mjbench::benchmark
+
+namespace mjbench::benchmark {
+namespace {
+
+// Suite membership is written once, in the protocol files: every registered task but the example
+// belongs to a built-in protocol, and what `mjbench tasks` shows is what the files say.
+TEST(SuiteTest, EveryRegisteredTaskIsInAProtocolFile) {
+  for (const std::string& task : tasks::TaskNames()) {
+    if (task == "reach_target") continue;  // the walk-through example of tasks/README.md
+    EXPECT_FALSE(SuitesOf(task).empty()) << task << " is registered but in no protocol file";
+  }
+  const std::vector<std::string> suites = SuitesOf("open_drawer");
+  EXPECT_NE(std::find(suites.begin(), suites.end(), "colosseum_20"), suites.end());
+  EXPECT_NE(std::find(suites.begin(), suites.end(), "few_shot_10"), suites.end());
+  EXPECT_TRUE(SuitesOf("no_such_task").empty());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -37,7 +38,7 @@ EpisodeRecord Sample(int episode) {
   r.seed = 12345678901234567ull + static_cast<uint64_t>(episode);
   r.success = episode % 2 == 0;
   r.steps = 2;
-  r.failure = r.success ? "" : "max_steps";
+  r.failure = r.success ? Failure::kNone : Failure::kMaxSteps;
   r.action_status = {"ok", "unsettled"};
   r.instruction = "reach the red target";
   r.timings.policy_ms_mean = 0.125;
@@ -75,6 +76,61 @@ TEST(RecordTest, MissingFieldIsNamed) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'task'"), std::string::npos) << e.what();
   }
+}
+
+TEST(RecordTest, EveryFailureRoundTripsThroughItsName) {
+  std::set<std::string> names;
+  for (Failure f : AllFailures()) {
+    const std::string name = FailureName(f);
+    EXPECT_TRUE(names.insert(name).second) << "duplicate name " << name;
+    EXPECT_EQ(ParseFailure(name), f) << name;
+    EpisodeRecord r = Sample(1);
+    r.failure = f;
+    const nlohmann::json j = ToJson(r);
+    EXPECT_EQ(j.at("failure"), name);
+    EXPECT_EQ(RecordFromJson(j).failure, f) << name;
+  }
+  EXPECT_EQ(std::string(FailureName(Failure::kNone)), "");
+  // The names records have always carried.
+  for (const char* old :
+       {"max_steps", "invalid_action", "ik_failed", "planning_failed", "planning_timeout", "simulation_error",
+        "policy_error", "policy_nan", "policy_timeout", "reset_failed", "worker_crashed"}) {
+    EXPECT_TRUE(names.count(old)) << old;
+  }
+  EXPECT_EQ(names.size(), 12u);
+}
+
+TEST(RecordTest, UnknownFailureIsRejectedNamingIt) {
+  try {
+    ParseFailure("gripper_melted");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'gripper_melted'"), std::string::npos) << m;
+    EXPECT_NE(m.find("max_steps"), std::string::npos) << m;  // lists the valid ones
+    EXPECT_NE(m.find("worker_crashed"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  nlohmann::json j = ToJson(Sample(1));
+  j["failure"] = "gripper_melted";
+  try {
+    RecordFromJson(j);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'failure': unknown failure 'gripper_melted'"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(RecordTest, KeysOfExistingRecordsAreUnchanged) {
+  // Sweeps resume by key: these strings are what records written before must map to.
+  EpisodeRecord r = Sample(3);
+  EXPECT_EQ(RecordKey(r), R"(["oracle","{\"nfe\":\"2\"}","test","","all",-1,0,"reach_target",0,3])");
+  r.variation_mode = "fixed";
+  r.setting = "mo_color";
+  r.base_seed = 7;
+  r.seed_index = 2;
+  EXPECT_EQ(RecordKey(r), R"(["oracle","{\"nfe\":\"2\"}","test","mo_color","fixed",3,7,"reach_target",2,3])");
 }
 
 TEST(RecordTest, CorruptLineIsReportedWithItsNumberAndSkipped) {

@@ -89,7 +89,7 @@ TEST_F(RunnerTest, OracleSolvesAndRecordsAreDeterministic) {
   for (int k = 0; k < 3; ++k) {
     const EpisodeRecord r = runner.Run(Spec(k));
     EXPECT_TRUE(r.success) << r.failure << ": " << r.failure_detail;
-    EXPECT_EQ(r.failure, "");
+    EXPECT_EQ(r.failure, Failure::kNone);
     EXPECT_GE(r.steps, 1);
     EXPECT_FALSE(r.instruction.empty());
     EXPECT_GT(r.timings.sim_s, 0);
@@ -113,7 +113,7 @@ TEST_F(RunnerTest, RandomFailsWithAReason) {
   for (int k = 0; k < 3; ++k) {
     const EpisodeRecord r = runner.Run(Spec(k));
     EXPECT_FALSE(r.success);
-    EXPECT_FALSE(r.failure.empty());
+    EXPECT_NE(r.failure, Failure::kNone);
     EXPECT_FALSE(r.action_status.empty());
   }
 }
@@ -121,7 +121,7 @@ TEST_F(RunnerTest, RandomFailsWithAReason) {
 TEST_F(RunnerTest, ThrowingPolicyFailsItsEpisode) {
   EpisodeRunner runner(Options("misbehaving", "throw"));
   const EpisodeRecord r = runner.Run(Spec(0));
-  EXPECT_EQ(r.failure, "policy_error");
+  EXPECT_EQ(r.failure, Failure::kPolicyError);
   EXPECT_NE(r.failure_detail.find("no idea"), std::string::npos) << r.failure_detail;
   EXPECT_EQ(r.steps, 0);
 }
@@ -129,24 +129,24 @@ TEST_F(RunnerTest, ThrowingPolicyFailsItsEpisode) {
 TEST_F(RunnerTest, NanActionFailsItsEpisode) {
   EpisodeRunner runner(Options("misbehaving", "nan"));
   const EpisodeRecord r = runner.Run(Spec(0));
-  EXPECT_EQ(r.failure, "policy_nan");
+  EXPECT_EQ(r.failure, Failure::kPolicyNan);
   EXPECT_NE(r.failure_detail.find("nan"), std::string::npos) << r.failure_detail;
 }
 
 TEST_F(RunnerTest, SlowPolicyTimesOutAndTheNextEpisodeRuns) {
   EpisodeRunner runner(Options("misbehaving", "slow"));
   const EpisodeRecord r = runner.Run(Spec(0));
-  EXPECT_EQ(r.failure, "policy_timeout");
+  EXPECT_EQ(r.failure, Failure::kPolicyTimeout);
   EXPECT_GE(r.timings.policy_ms_max, 500);
   EXPECT_EQ(runner.abandoned_calls(), 1);
   RunnerOptions no_limit = Options("misbehaving", "slow");
   no_limit.act_timeout_s = 0;
   EpisodeRunner patient(no_limit);
   const EpisodeRecord p = patient.Run(Spec(1));
-  EXPECT_NE(p.failure, "policy_timeout");
+  EXPECT_NE(p.failure, Failure::kPolicyTimeout);
   // The runner that gave up builds a new policy and carries on.
   const EpisodeRecord next = runner.Run(Spec(1));
-  EXPECT_EQ(next.failure, "policy_timeout");  // its first Act sleeps again
+  EXPECT_EQ(next.failure, Failure::kPolicyTimeout);  // its first Act sleeps again
   EXPECT_EQ(runner.abandoned_calls(), 2);
 }
 
@@ -155,9 +155,9 @@ TEST_F(RunnerTest, PolicyWithImagesGetsTheProtocolsCameras) {
   o.cameras = {"front", "wrist"};
   EpisodeRunner runner(o);
   const EpisodeRecord r = runner.Run(Spec(0));
-  EXPECT_NE(r.failure, "policy_error") << r.failure_detail;
+  EXPECT_NE(r.failure, Failure::kPolicyError) << r.failure_detail;
   EXPECT_EQ(r.steps, 3);
-  EXPECT_EQ(r.failure, "max_steps");
+  EXPECT_EQ(r.failure, Failure::kMaxSteps);
   EXPECT_GT(r.timings.render_ms_mean, 0);
 }
 

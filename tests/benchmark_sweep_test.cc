@@ -103,8 +103,8 @@ TEST_F(SweepTest, CompletesWithEveryEpisodeOnce) {
   EXPECT_TRUE(warnings.empty());
   EXPECT_EQ(Lines(root_ / "baseline" / RecordsFileName(0, 1)), kEpisodes * kSeeds);
   // Running it again finds everything done.
-  const Output again = Mjbench("sweep --protocol " + protocol_ + " --policy random --workers 2 --out " +
-                               (root_ / "baseline").string());
+  const Output again =
+      Mjbench("sweep --protocol " + protocol_ + " --policy random --workers 2 --out " + (root_ / "baseline").string());
   EXPECT_EQ(again.status, 0) << again.text;
   EXPECT_NE(again.text.find("already recorded"), std::string::npos) << again.text;
   EXPECT_EQ(Lines(root_ / "baseline" / RecordsFileName(0, 1)), kEpisodes * kSeeds);
@@ -114,8 +114,8 @@ TEST_F(SweepTest, KilledSweepResumesWithoutLossOrDuplicates) {
   // More and longer episodes than the baseline's, so that there is a "mid-run" to kill.
   constexpr int kEpisodesHere = 30;
   const std::string episodes = std::to_string(kEpisodesHere);
-  const Output reference = Mjbench("sweep --protocol " + protocol_ + " --policy oracle --workers 2 --episodes " + episodes +
-                                   " --out " + (root_ / "uninterrupted").string());
+  const Output reference = Mjbench("sweep --protocol " + protocol_ + " --policy oracle --workers 2 --episodes " +
+                                   episodes + " --out " + (root_ / "uninterrupted").string());
   ASSERT_EQ(reference.status, 0) << reference.text;
   const fs::path dir = root_ / "killed";
   const fs::path file = dir / RecordsFileName(0, 1);
@@ -128,8 +128,8 @@ TEST_F(SweepTest, KilledSweepResumesWithoutLossOrDuplicates) {
       const int log = ::open((root_ / "killed.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       ::dup2(log, 1);
       ::dup2(log, 2);
-      ::execl(bin.c_str(), bin.c_str(), "sweep", "--protocol", protocol_.c_str(), "--policy", "oracle", "--workers", "2",
-              "--episodes", episodes.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+      ::execl(bin.c_str(), bin.c_str(), "sweep", "--protocol", protocol_.c_str(), "--policy", "oracle", "--workers",
+              "2", "--episodes", episodes.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
     if (wanted >= 0) {
@@ -159,7 +159,8 @@ TEST_F(SweepTest, TwoShardsMergeToTheUnshardedRun) {
   ASSERT_EQ(baseline_->status, 0) << baseline_->text;
   const fs::path dir = root_ / "sharded";
   for (const char* shard : {"1/2", "0/2"}) {
-    const Output o = Mjbench("sweep --protocol " + protocol_ + " --policy random --shard " + shard + " --out " + dir.string());
+    const Output o =
+        Mjbench("sweep --protocol " + protocol_ + " --policy random --shard " + shard + " --out " + dir.string());
     ASSERT_EQ(o.status, 0) << o.text;
   }
   EXPECT_TRUE(fs::exists(dir / RecordsFileName(0, 2)));
@@ -263,17 +264,22 @@ TEST_F(SweepTest, BadInputsGiveClearErrors) {
   o = Mjbench("sweep --protocol " + protocol_ + " --policy oracle --checkpoint " + (root_ / "none.pt").string() + out);
   EXPECT_NE(o.status, 0);
   EXPECT_NE(o.text.find("none.pt does not exist"), std::string::npos) << o.text;
-  EXPECT_FALSE(fs::exists(root_ / "errors" / RecordsFileName(0, 1)) && Lines(root_ / "errors" / RecordsFileName(0, 1)) > 0);
+  EXPECT_FALSE(fs::exists(root_ / "errors" / RecordsFileName(0, 1)) &&
+               Lines(root_ / "errors" / RecordsFileName(0, 1)) > 0);
 }
 
 TEST_F(SweepTest, EvalRecordsPerturbationsWithoutApplyingThem) {
   const fs::path dir = root_ / "eval";
-  const Output o = Mjbench("eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
-                           "--cameras front --episode-length 3 --policy-opt= --out " + dir.string());
+  const Output o = Mjbench(
+      "eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
+      "--cameras front --episode-length 3 --policy-opt= --out " +
+      dir.string());
   // "--policy-opt=" is an empty option: rejected.
   EXPECT_NE(o.status, 0);
-  const Output e = Mjbench("eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
-                           "--cameras front --episode-length 3 --checkpoint " + protocol_ + " --out " + dir.string());
+  const Output e = Mjbench(
+      "eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
+      "--cameras front --episode-length 3 --checkpoint " +
+      protocol_ + " --out " + dir.string());
   ASSERT_EQ(e.status, 0) << e.text;
   EXPECT_NE(e.text.find("not applied"), std::string::npos) << e.text;
   const RecordSet set = ReadRecords({dir.string()});
@@ -287,6 +293,29 @@ TEST_F(SweepTest, EvalRecordsPerturbationsWithoutApplyingThem) {
     EXPECT_EQ(r.checkpoint, protocol_);
     EXPECT_EQ(r.checkpoint_hash, FileHash(protocol_));
   }
+}
+
+TEST(TasksCheckTest, ExpertSolvesSeededEpisodes) {
+  const Output o = Mjbench("tasks check reach_target --episodes 2");
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("episode 0  seed "), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("episode 1  seed "), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("reach_target (test split): 2/2 expert successes\n"), std::string::npos) << o.text;
+  const Output v = Mjbench("tasks check reach_target --episodes 1 --variation 3 --split train");
+  EXPECT_EQ(v.status, 0) << v.text;
+  EXPECT_NE(v.text.find("variation 3  success"), std::string::npos) << v.text;
+  EXPECT_NE(v.text.find("(train split): 1/1"), std::string::npos) << v.text;
+}
+
+TEST(TasksCheckTest, UnknownTaskOrVariationIsAOneLineError) {
+  Output o = Mjbench("tasks check make_coffee");
+  EXPECT_NE(o.status, 0);
+  EXPECT_NE(o.text.find("unknown task 'make_coffee'"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("reach_target"), std::string::npos) << o.text;  // lists the registered ones
+  EXPECT_EQ(o.text.find('\n'), o.text.size() - 1) << o.text;
+  o = Mjbench("tasks check reach_target --variation 20");
+  EXPECT_NE(o.status, 0);
+  EXPECT_NE(o.text.find("0..19"), std::string::npos) << o.text;
 }
 
 }  // namespace

@@ -13,8 +13,8 @@ namespace {
 
 using benchmark::EpisodeRecord;
 
-EpisodeRecord Rec(const std::string& method, const std::string& protocol, const std::string& task, int seed, int episode,
-                  bool success, const std::string& setting = "") {
+EpisodeRecord Rec(const std::string& method, const std::string& protocol, const std::string& task, int seed,
+                  int episode, bool success, const std::string& setting = "") {
   EpisodeRecord r;
   r.method = method;
   r.policy = method;
@@ -90,7 +90,8 @@ TEST(TablesTest, ColosseumLayoutShowsSettingsAndTheDrop) {
   TableOptions o;
   o.layout = Layout::kColosseum;
   const std::string md = RenderTables(v, o);
-  EXPECT_TRUE(Contains(md, "| Method | no_perturbation | all_perturbations | mo_color | Avg. Success | Avg. Rank |")) << md;
+  EXPECT_TRUE(Contains(md, "| Method | no_perturbation | all_perturbations | mo_color | Avg. Success | Avg. Rank |"))
+      << md;
   EXPECT_TRUE(Contains(md, "| A | 100.0 | 75.0 | 25.0 | 50.0 | 1.00 |")) << md;
   EXPECT_TRUE(Contains(md, "| A | -25.0 | -75.0 | -50.0 |")) << md;
   o.reference = true;
