@@ -11,7 +11,7 @@ endif()
 
 option(MJBENCH_WERROR "Treat warnings as errors" OFF)
 # MuJoCo 2.2's GL loader picks the first backend it finds in the process, so a binary links
-# exactly one of them (platform.md): OSMesa works everywhere, EGL pays only on a GPU.
+# exactly one of them (README.md): OSMesa works everywhere, EGL pays only on a GPU.
 set(MJBENCH_GL "osmesa" CACHE STRING "Off-screen GL backend: osmesa or egl")
 set_property(CACHE MJBENCH_GL PROPERTY STRINGS osmesa egl)
 
@@ -37,8 +37,16 @@ find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PNG REQUIRED)
-# Debian's libtorch 1.13 (CPU). Only policy/flow2act includes it (compile time: platform.md).
-find_package(Torch REQUIRED)
+# Debian's libtorch 1.13 (CPU), for Flow2Act (policy/flow2act, the only code that includes it) and
+# `mjbench train`. The harness (sim, planner, tasks, benchmark, results, the CLI with the oracle,
+# random and any policy without Torch) builds without it: -DMJBENCH_WITH_TORCH=OFF. By default it
+# is on when Torch is found.
+find_package(Torch QUIET)
+option(MJBENCH_WITH_TORCH "Build Flow2Act (libtorch) and mjbench train" ${TORCH_FOUND})
+if(MJBENCH_WITH_TORCH)
+  find_package(Torch REQUIRED)
+endif()
+message(STATUS "mjbench: Flow2Act and mjbench train ${MJBENCH_WITH_TORCH} (MJBENCH_WITH_TORCH)")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 if(MJBENCH_GL STREQUAL "egl")
@@ -55,11 +63,13 @@ set(MJBENCH_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(tasks)
+add_subdirectory(perturbations)
 add_subdirectory(policy)
 add_subdirectory(benchmark)
 add_subdirectory(results)
 add_subdirectory(cli)
 add_subdirectory(bench)
+add_subdirectory(tools)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -33,7 +33,6 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-
 double InferenceMs(const Checkpoint& meta, const RawSample& raw, int nfe, int repeats) {
   torch::manual_seed(0);
   Flow2ActNet net = MakeNetwork(meta);
@@ -53,7 +52,8 @@ double InferenceMs(const Checkpoint& meta, const RawSample& raw, int nfe, int re
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string config_path = argc > 1 ? argv[1] : std::string(MJBENCH_SOURCE_DIR) + "/policy/configs/flow2act_cpu.json";
+  const std::string config_path =
+      argc > 1 ? argv[1] : std::string(MJBENCH_SOURCE_DIR) + "/policy/configs/flow2act_cpu.json";
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 30;
   torch::set_num_threads(1);
   const Flow2ActConfig config = LoadConfig(config_path);

@@ -100,8 +100,9 @@ int main() {
                               sim::TableGeometry::kTopZ + rng.Uniform(0.03, 0.35));
     const double yaw = rng.Uniform(-M_PI / 2, M_PI / 2);
     pr.action.orientation = sim::Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ())) * sim::Quat(0, 0, 1, 0);
-    const planner::IkResult r = ik.Solve({pr.action.position, pr.action.orientation}, sim.ArmPositions(), oracle,
-                                         problems.size(), [&](const Eigen::VectorXd& c) { return checker.IsCollisionFree(c); });
+    const planner::IkResult r =
+        ik.Solve({pr.action.position, pr.action.orientation}, sim.ArmPositions(), oracle, problems.size(),
+                 [&](const Eigen::VectorXd& c) { return checker.IsCollisionFree(c); });
     pr.feasible = r.converged;
     pr.kind = "top-down";
     problems.push_back(pr);

@@ -53,9 +53,10 @@ void BenchPhysics(int blocks) {
   }
   const double s = Seconds(t0, Clock::now());
   const double rate = steps / s;
-  std::printf("physics, robot + table + %d blocks (nv=%d): %.0f steps/s of %.0f ms, real-time factor %.0f, "
-              "%.3f ms per 50 ms control step\n",
-              blocks, scene->model()->nv, rate, 1e3 * sim.timestep(), rate * sim.timestep(), 1e3 * s / (steps / 25));
+  std::printf(
+      "physics, robot + table + %d blocks (nv=%d): %.0f steps/s of %.0f ms, real-time factor %.0f, "
+      "%.3f ms per 50 ms control step\n",
+      blocks, scene->model()->nv, rate, 1e3 * sim.timestep(), rate * sim.timestep(), 1e3 * s / (steps / 25));
 }
 
 }  // namespace

@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "benchmark/protocol.h"
@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
   for (const std::string& t : full.tasks) {
     if (tasks::HasTask(t)) p.tasks.push_back(t);
   }
-  std::printf("mjbench sweep benchmark: oracle on the %zu registered of multi_task_18's %zu tasks, %d episodes each, "
-              "%ld cores online\n",
-              p.tasks.size(), full.tasks.size(), episodes, sysconf(_SC_NPROCESSORS_ONLN));
+  std::printf(
+      "mjbench sweep benchmark: oracle on the %zu registered of multi_task_18's %zu tasks, %d episodes each, "
+      "%ld cores online\n",
+      p.tasks.size(), full.tasks.size(), episodes, sysconf(_SC_NPROCESSORS_ONLN));
   if (p.tasks.empty()) return 0;
   std::printf("load average before: %s\n", LoadAverage().c_str());
   const std::string root = "/tmp/mjbench_bench_sweep_" + std::to_string(::getpid());
@@ -84,14 +85,17 @@ int main(int argc, char** argv) {
     // the registered sweep, and by 18 / registered the full one (unregistered tasks assumed to cost
     // the registered ones' mean). Scene set-up amortises better at 25: a slight overestimate.
     const double registered_min = wall * 25.0 / episodes / 60.0;
-    const double full_min = registered_min * static_cast<double>(full.tasks.size()) / static_cast<double>(p.tasks.size());
-    std::printf("%d worker(s): %d episodes in %.1f s = %.1f episodes/min (%d successes)%s\n", workers, s.run, wall, rate,
-                s.successes, workers > 1 ? (", " + std::to_string(rate / rate1).substr(0, 4) + "x one worker").c_str() : "");
+    const double full_min =
+        registered_min * static_cast<double>(full.tasks.size()) / static_cast<double>(p.tasks.size());
+    std::printf("%d worker(s): %d episodes in %.1f s = %.1f episodes/min (%d successes)%s\n", workers, s.run, wall,
+                rate, s.successes,
+                workers > 1 ? (", " + std::to_string(rate / rate1).substr(0, 4) + "x one worker").c_str() : "");
     // Cores the workers actually got: below the worker count when others load the machine.
     std::printf("  workers' CPU time: %.2f s per episode; %.2f cores busy on average\n", cpu / s.run, cpu / wall);
-    std::printf("  extrapolated oracle sweep at 25 episodes: %zu registered tasks %.1f min; all 18 tasks (450 episodes) "
-                "%.1f min\n",
-                p.tasks.size(), registered_min, full_min);
+    std::printf(
+        "  extrapolated oracle sweep at 25 episodes: %zu registered tasks %.1f min; all 18 tasks (450 episodes) "
+        "%.1f min\n",
+        p.tasks.size(), registered_min, full_min);
     for (const auto& [task, v] : per_task) {
       std::printf("    %-30s %.2f s/episode (one worker's wall time)\n", task.c_str(), v.first / v.second);
     }

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
       const int variation = tasks::VariationForSeed(seed, world.task().variation_count());
       tasks::Demo demo;
       // One attempt: the expert's own success rate, without RLBench's retries on new placements.
-      const tasks::DemoAttempt a = tasks::RecordExpertDemo(world, renderer, variation, seed, tasks::Split::kTest, &demo, 1);
+      const tasks::DemoAttempt a =
+          tasks::RecordExpertDemo(world, renderer, variation, seed, tasks::Split::kTest, &demo, 1);
       attempts += a.attempts;
       if (a.success) {
         ++solved;

@@ -40,7 +40,8 @@ void RunDemos(const DemosArgs& args) {
       fixed_variation = -1;
     }
     if (fixed_variation < 0 || fixed_variation >= n_var) {
-      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." + std::to_string(n_var - 1));
+      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." +
+                                  std::to_string(n_var - 1));
     }
   }
   sim::RenderOptions render;
@@ -67,8 +68,8 @@ void RunDemos(const DemosArgs& args) {
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double eta = elapsed / (k + 1) * (args.episodes - k - 1);
-    std::fprintf(stderr, "\r%s: %d/%d episodes, %d written, %d failed, %.1f s elapsed, ETA %.1f s   ", args.task.c_str(),
-                 k + 1, args.episodes, written, failed, elapsed, eta);
+    std::fprintf(stderr, "\r%s: %d/%d episodes, %d written, %d failed, %.1f s elapsed, ETA %.1f s   ",
+                 args.task.c_str(), k + 1, args.episodes, written, failed, elapsed, eta);
   }
   std::fprintf(stderr, "\n");
   std::printf("wrote %d demos of %s (%s split) to %s\n", written, args.task.c_str(), args.split.c_str(), dir.c_str());
@@ -82,7 +83,8 @@ void AddDemosCommand(CLI::App& app) {
   cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
   cmd->add_option("--episodes", args->episodes, "Number of episodes")->check(CLI::PositiveNumber);
   cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
-  cmd->add_option("--split", args->split, "train or test (their seeds never overlap)")->check(CLI::IsMember({"train", "test"}));
+  cmd->add_option("--split", args->split, "train or test (their seeds never overlap)")
+      ->check(CLI::IsMember({"train", "test"}));
   cmd->add_option("--seed", args->seed, "Base seed of the episode seeds");
   cmd->add_option("--cameras", args->cameras, "Cameras recorded at keyframes")
       ->check(CLI::IsMember(sim::AllCameraNames()))

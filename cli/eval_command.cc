@@ -8,6 +8,7 @@
 #include "benchmark/sweep.h"
 #include "cli/commands.h"
 #include "cli/policy_run_args.h"
+#include "perturbations/factors.h"
 #include "policy/registry.h"
 #include "sim/scene.h"
 #include "tasks/registry.h"
@@ -30,8 +31,8 @@ struct EvalArgs {
 void RunEval(const EvalArgs& args) {
   auto task = tasks::MakeTask(args.task);  // unknown tasks fail here, naming the registered ones
   benchmark::Setting setting;
-  setting.perturbations = benchmark::ParsePerturbations(args.perturb);
-  setting.name = benchmark::SettingName(setting.perturbations);
+  setting.perturbations = perturbations::ParseFactors(args.perturb);
+  setting.name = perturbations::SettingName(setting.perturbations);
   if (args.variation != "all") {
     const int n = task->variation_count();
     try {
@@ -42,7 +43,8 @@ void RunEval(const EvalArgs& args) {
       setting.variation = -2;
     }
     if (setting.variation < 0 || setting.variation >= n) {
-      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." + std::to_string(n - 1));
+      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." +
+                                  std::to_string(n - 1));
     }
   }
   benchmark::SweepOptions o;
@@ -79,7 +81,7 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
   cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
   cmd->add_option("--perturb", args->perturb,
-                  "COLOSSEUM factors, comma-separated: " + Join(benchmark::PerturbationNames()) +
+                  "COLOSSEUM factors, comma-separated: " + Join(perturbations::FactorNames()) +
                       ". Validated and recorded, NOT applied to the scene yet")
       ->delimiter(',');
   AddPolicyRunOptions(cmd, args->run, "Policy checkpoint file (its hash goes into the records)",

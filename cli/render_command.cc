@@ -39,7 +39,8 @@ nlohmann::json CameraJson(const sim::CameraModel& c) {
   j["fovy_deg"] = c.fovy_deg;
   j["intrinsics"] = {{c.fx, 0.0, c.cx}, {0.0, c.fy, c.cy}, {0.0, 0.0, 1.0}};
   nlohmann::json e = nlohmann::json::array();
-  for (int i = 0; i < 4; ++i) e.push_back({c.extrinsics(i, 0), c.extrinsics(i, 1), c.extrinsics(i, 2), c.extrinsics(i, 3)});
+  for (int i = 0; i < 4; ++i)
+    e.push_back({c.extrinsics(i, 0), c.extrinsics(i, 1), c.extrinsics(i, 2), c.extrinsics(i, 3)});
   j["extrinsics"] = e;
   j["extrinsics_convention"] = "camera-to-world; camera x right, y down, z forward (OpenCV)";
   j["near"] = c.near;
@@ -91,14 +92,16 @@ void RunRender(const RenderArgs& args) {
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("rendered %zu cameras at %dx%d (seed %llu, %s) into %s in %.2f s\n", obs.cameras.size(), args.size,
-              args.size, static_cast<unsigned long long>(args.seed), sim::GlContext::BackendName(), args.out.c_str(), s);
+              args.size, static_cast<unsigned long long>(args.seed), sim::GlContext::BackendName(), args.out.c_str(),
+              s);
 }
 
 }  // namespace
 
 void AddRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* cmd = app.add_subcommand("render", "Render the example scene (robot at RLBench's home) from RLBench's cameras");
+  CLI::App* cmd =
+      app.add_subcommand("render", "Render the example scene (robot at RLBench's home) from RLBench's cameras");
   cmd->add_option("--out", args->out, "Output directory")->required();
   cmd->add_option("--cameras", args->cameras, "Cameras to render")
       ->check(CLI::IsMember(sim::AllCameraNames()))

@@ -42,7 +42,8 @@ void RunTables(const TablesArgs& args) {
     std::fprintf(stderr, "wrote %s (%zu records)\n", args.out.c_str(), set.records.size());
   }
   if (!args.plots.empty()) {
-    for (const std::string& f : results::WritePlots(set.records, args.plots)) std::fprintf(stderr, "wrote %s\n", f.c_str());
+    for (const std::string& f : results::WritePlots(set.records, args.plots))
+      std::fprintf(stderr, "wrote %s\n", f.c_str());
   }
 }
 
@@ -52,7 +53,8 @@ void AddTablesCommand(CLI::App& app) {
   auto args = std::make_shared<TablesArgs>();
   CLI::App* cmd = app.add_subcommand("tables", "Result tables (and SVG plots) from the records in DIR...");
   cmd->add_option("dirs", args->paths, "Records folders (every records-*.jsonl inside) or files")->required();
-  cmd->add_option("--format", args->format, "md, latex, csv or html")->check(CLI::IsMember({"md", "latex", "csv", "html"}));
+  cmd->add_option("--format", args->format, "md, latex, csv or html")
+      ->check(CLI::IsMember({"md", "latex", "csv", "html"}));
   cmd->add_option("--reference", args->reference, "'paper': add the paper's reported rows, marked (reported)");
   cmd->add_option("--layout", args->layout,
                   "tasks (Tables I-III), colosseum (Table IV: settings, drop vs no perturbation) or ablation "

@@ -50,11 +50,11 @@ void RunTrain(const TrainArgs& args) {
   request.resume = args.resume;
   request.progress = !args.quiet;
   const flow2act::TrainReport report = flow2act::RunTraining(request);
-  std::printf("trained %lld steps on %s (%d demos, %d keyframe samples): final loss %.4f, %.1f samples/s, "
-              "peak memory %.0f MiB, %.1f s\ncheckpoint: %s\n",
-              static_cast<long long>(report.steps), report.tasks.c_str(), report.demos, report.samples,
-              report.final_loss, report.samples_per_second, report.peak_rss_mib, report.wall_s,
-              report.checkpoint.c_str());
+  std::printf(
+      "trained %lld steps on %s (%d demos, %d keyframe samples): final loss %.4f, %.1f samples/s, "
+      "peak memory %.0f MiB, %.1f s\ncheckpoint: %s\n",
+      static_cast<long long>(report.steps), report.tasks.c_str(), report.demos, report.samples, report.final_loss,
+      report.samples_per_second, report.peak_rss_mib, report.wall_s, report.checkpoint.c_str());
 }
 
 }  // namespace
@@ -70,7 +70,8 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("--steps", args->steps, "Optimiser steps (overrides train.steps; the schedule follows)");
   cmd->add_option("--seed", args->seed, "Training seed (overrides train.seed)");
   cmd->add_option("--max-demos", args->max_demos, "Demos per task (default: all, or the protocol's train_demos)");
-  cmd->add_flag("--resume", args->resume, "Continue from RUN_DIR/checkpoint.pt (bit-identical to an uninterrupted run)");
+  cmd->add_flag("--resume", args->resume,
+                "Continue from RUN_DIR/checkpoint.pt (bit-identical to an uninterrupted run)");
   cmd->add_flag("--quiet", args->quiet, "No progress lines");
   cmd->callback([args] { RunTrain(*args); });
 }

@@ -7,4 +7,6 @@ add_library(mjbench_policy
 target_include_directories(mjbench_policy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mjbench_policy PUBLIC mjbench_planner mjbench_sim)
 
-add_subdirectory(flow2act)
+if(MJBENCH_WITH_TORCH)
+  add_subdirectory(flow2act)
+endif()

@@ -32,7 +32,8 @@ double PolicyOptions::GetDouble(const std::string& key, double fallback) const {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(s, &end);
-  if (it->second.empty() || *end != '\0' || errno != 0) throw std::invalid_argument(BadValue(key, it->second, "a number"));
+  if (it->second.empty() || *end != '\0' || errno != 0)
+    throw std::invalid_argument(BadValue(key, it->second, "a number"));
   return v;
 }
 
@@ -43,7 +44,8 @@ long PolicyOptions::GetInt(const std::string& key, long fallback) const {
   char* end = nullptr;
   errno = 0;
   const long v = std::strtol(s, &end, 10);
-  if (it->second.empty() || *end != '\0' || errno != 0) throw std::invalid_argument(BadValue(key, it->second, "an integer"));
+  if (it->second.empty() || *end != '\0' || errno != 0)
+    throw std::invalid_argument(BadValue(key, it->second, "an integer"));
   return v;
 }
 
@@ -61,8 +63,8 @@ void PolicyOptions::CheckKnown(const std::string& policy, const std::vector<std:
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("policy '" + policy + "' has no option '" + key + "'; its options: " +
-                                (list.empty() ? "none" : list));
+    throw std::invalid_argument("policy '" + policy + "' has no option '" + key +
+                                "'; its options: " + (list.empty() ? "none" : list));
   }
 }
 

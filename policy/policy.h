@@ -25,15 +25,15 @@ struct TaskDescription {
   int variation = 0;
   int episode_index = 0;
   uint64_t episode_seed = 0;
-  int seed_index = 0;                   // training seed (the checkpoint's); random policies draw from it
-  std::string instruction;              // the first template, the one PerAct trains on
+  int seed_index = 0;                     // training seed (the checkpoint's); random policies draw from it
+  std::string instruction;                // the first template, the one PerAct trains on
   std::vector<std::string> instructions;  // every template of the variation
-  std::vector<std::string> cameras;     // the protocol's cameras, in observation order
+  std::vector<std::string> cameras;       // the protocol's cameras, in observation order
   int image_width = 128;
   int image_height = 128;
   sim::Bounds workspace = sim::ActionBounds();  // actions outside are invalid
-  std::vector<double> scene_bounds;     // the protocol's observation volume (x/y/z min, max), may be empty
-  int episode_length = 25;              // keyframe actions allowed
+  std::vector<double> scene_bounds;             // the protocol's observation volume (x/y/z min, max), may be empty
+  int episode_length = 25;                      // keyframe actions allowed
 
   // PRIVILEGED: the task expert's keyframes for this episode. The runner fills them only for a
   // policy whose privileged() is true; only the oracle may read them.

@@ -9,9 +9,13 @@ namespace {
 std::vector<PolicyInfo>& Registry() {
   // The built-in list; RegisterPolicy() appends to it.
   static std::vector<PolicyInfo> registry = {
-      {"oracle", "replays the task expert's keyframes for the episode (privileged; the upper bound)", {},
+      {"oracle",
+       "replays the task expert's keyframes for the episode (privileged; the upper bound)",
+       {},
        &MakeOraclePolicy},
-      {"random", "uniform positions in the workspace, uniform unit quaternions, random gripper", {"seed"},
+      {"random",
+       "uniform positions in the workspace, uniform unit quaternions, random gripper",
+       {"seed"},
        &MakeRandomPolicy},
   };
   return registry;

@@ -1,5 +1,5 @@
-# Flow2Act (policy.md, the paper's Sections III-C..F) in libtorch. Every source here includes torch;
-# nothing outside this folder does (register.h and the CLI see plain C++ only).
+# Flow2Act (the Flow2Act paper's Sections III-C..F; docs/flow2act.md) in libtorch. Every source
+# here includes torch; nothing outside this folder does (register.h and the CLI see plain C++ only).
 #
 # flow2act_torch_library(NAME SOURCES...): a static library on libtorch with torch's headers as
 # system headers (they are not -Wextra clean) and one shared precompiled torch header.

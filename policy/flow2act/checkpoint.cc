@@ -34,8 +34,8 @@ void ReadModuleStrict(torch::nn::Module& module, torch::serialize::InputArchive&
                                Shape(target) + ")");
     }
     if (value.sizes() != target.sizes()) {
-      throw std::runtime_error("checkpoint '" + path + "': " + what + " tensor '" + key + "' has shape " + Shape(value) +
-                               "; the config's network expects " + Shape(target));
+      throw std::runtime_error("checkpoint '" + path + "': " + what + " tensor '" + key + "' has shape " +
+                               Shape(value) + "; the config's network expects " + Shape(target));
     }
     target.copy_(value);
   };
@@ -112,7 +112,8 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer
   }
   const std::string format = ReadString(archive, "format", path);
   if (format != kCheckpointFormat) {
-    throw std::runtime_error("checkpoint '" + path + "': format '" + format + "', expected '" + kCheckpointFormat + "'");
+    throw std::runtime_error("checkpoint '" + path + "': format '" + format + "', expected '" + kCheckpointFormat +
+                             "'");
   }
   LoadedCheckpoint out;
   try {
@@ -152,7 +153,8 @@ void LoadOptimizerState(const std::string& path, torch::optim::Optimizer& optimi
   try {
     optimizer.load(o);
   } catch (const c10::Error& err) {
-    throw std::runtime_error("checkpoint '" + path + "': optimiser state does not match: " + err.what_without_backtrace());
+    throw std::runtime_error("checkpoint '" + path +
+                             "': optimiser state does not match: " + err.what_without_backtrace());
   }
 }
 

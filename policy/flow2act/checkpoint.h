@@ -23,9 +23,9 @@ struct Checkpoint {
   Flow2ActConfig config;
   Vocabulary vocab;
   Workspace workspace;
-  int64_t step = 0;             // optimiser steps taken
-  int64_t total_steps = 0;      // the schedule's length (train.steps or --steps)
-  std::string tasks;            // comma-separated tasks it was trained on
+  int64_t step = 0;         // optimiser steps taken
+  int64_t total_steps = 0;  // the schedule's length (train.steps or --steps)
+  std::string tasks;        // comma-separated tasks it was trained on
 };
 
 // Builds a fresh network for a checkpoint's config and vocabulary (backbone width from the config).

@@ -160,31 +160,66 @@ json ToJson(const Flow2ActConfig& c) {
   return json{
       {"name", c.name},
       {"model",
-       {{"cameras", m.cameras}, {"image_size", m.image_size}, {"backbone", m.backbone},
-        {"radio_weights", m.radio_weights}, {"scratch_channels", m.scratch_channels}, {"d_model", m.d_model},
+       {{"cameras", m.cameras},
+        {"image_size", m.image_size},
+        {"backbone", m.backbone},
+        {"radio_weights", m.radio_weights},
+        {"scratch_channels", m.scratch_channels},
+        {"d_model", m.d_model},
         {"fusion",
-         {{"kind", f.kind}, {"layers", f.layers}, {"d_state", f.d_state}, {"headdim", f.headdim},
-          {"expand", f.expand}, {"d_conv", f.d_conv}, {"chunk", f.chunk},
-          {"spatial_injection", f.spatial_injection}, {"heads", f.heads}, {"mlp_ratio", f.mlp_ratio}}},
-        {"points", m.points}, {"geo_tokens", m.geo_tokens}, {"group_size", m.group_size}, {"drs", m.drs},
-        {"drs_r0", m.drs_r0}, {"drs_r_min", m.drs_r_min}, {"drs_global_above", m.drs_global_above},
-        {"curriculum_fraction", m.curriculum_fraction}, {"text_max_tokens", m.text_max_tokens},
-        {"text_layers", m.text_layers}, {"text_embeddings", m.text_embeddings}, {"history", m.history},
-        {"head", m.head}, {"head_hidden", m.head_hidden}, {"workspace_margin", m.workspace_margin}}},
+         {{"kind", f.kind},
+          {"layers", f.layers},
+          {"d_state", f.d_state},
+          {"headdim", f.headdim},
+          {"expand", f.expand},
+          {"d_conv", f.d_conv},
+          {"chunk", f.chunk},
+          {"spatial_injection", f.spatial_injection},
+          {"heads", f.heads},
+          {"mlp_ratio", f.mlp_ratio}}},
+        {"points", m.points},
+        {"geo_tokens", m.geo_tokens},
+        {"group_size", m.group_size},
+        {"drs", m.drs},
+        {"drs_r0", m.drs_r0},
+        {"drs_r_min", m.drs_r_min},
+        {"drs_global_above", m.drs_global_above},
+        {"curriculum_fraction", m.curriculum_fraction},
+        {"text_max_tokens", m.text_max_tokens},
+        {"text_layers", m.text_layers},
+        {"text_embeddings", m.text_embeddings},
+        {"history", m.history},
+        {"head", m.head},
+        {"head_hidden", m.head_hidden},
+        {"workspace_margin", m.workspace_margin}}},
       {"objective",
-       {{"time_distribution", o.time_distribution}, {"time_mean", o.time_mean}, {"time_std", o.time_std},
-        {"fraction_r_equals_t", o.fraction_r_equals_t}, {"fraction_r_zero", o.fraction_r_zero},
-        {"adaptive_p", o.adaptive_p}, {"adaptive_c", o.adaptive_c},
-        {"flow_matching_time_mean", o.flow_matching_time_mean}, {"flow_matching_time_std", o.flow_matching_time_std},
+       {{"time_distribution", o.time_distribution},
+        {"time_mean", o.time_mean},
+        {"time_std", o.time_std},
+        {"fraction_r_equals_t", o.fraction_r_equals_t},
+        {"fraction_r_zero", o.fraction_r_zero},
+        {"adaptive_p", o.adaptive_p},
+        {"adaptive_c", o.adaptive_c},
+        {"flow_matching_time_mean", o.flow_matching_time_mean},
+        {"flow_matching_time_std", o.flow_matching_time_std},
         {"open_weight", o.open_weight},
         {"ignore_collisions_weight", o.ignore_collisions_weight}}},
       {"train",
-       {{"steps", t.steps}, {"batch", t.batch}, {"lr", t.lr}, {"warmup", t.warmup},
-        {"weight_decay", t.weight_decay}, {"ema_decay", t.ema_decay}, {"grad_clip", t.grad_clip},
-        {"seed", t.seed}, {"loader_threads", t.loader_threads}, {"log_every", t.log_every},
+       {{"steps", t.steps},
+        {"batch", t.batch},
+        {"lr", t.lr},
+        {"warmup", t.warmup},
+        {"weight_decay", t.weight_decay},
+        {"ema_decay", t.ema_decay},
+        {"grad_clip", t.grad_clip},
+        {"seed", t.seed},
+        {"loader_threads", t.loader_threads},
+        {"log_every", t.log_every},
         {"checkpoint_every", t.checkpoint_every},
         {"augment",
-         {{"translate", a.translate}, {"yaw_deg", a.yaw_deg}, {"point_jitter", a.point_jitter},
+         {{"translate", a.translate},
+          {"yaw_deg", a.yaw_deg},
+          {"point_jitter", a.point_jitter},
           {"random_instruction", a.random_instruction}}}}},
   };
 }
@@ -222,9 +257,9 @@ void Validate(const Flow2ActConfig& c) {
   Require(m.d_model > 0 && m.fusion.layers > 0, "model.d_model and model.fusion.layers must be positive");
   Require(m.points >= m.geo_tokens && m.geo_tokens > 0 && m.group_size > 0,
           "model.points >= model.geo_tokens > 0 and model.group_size > 0 expected");
-  Require(m.drs_r0 >= m.drs_r_min && m.drs_r_min > 0,
-          "model.drs_r0 >= model.drs_r_min > 0 expected (got " + std::to_string(m.drs_r0) + ", " +
-              std::to_string(m.drs_r_min) + ")");
+  Require(m.drs_r0 >= m.drs_r_min && m.drs_r_min > 0, "model.drs_r0 >= model.drs_r_min > 0 expected (got " +
+                                                          std::to_string(m.drs_r0) + ", " +
+                                                          std::to_string(m.drs_r_min) + ")");
   Require(m.curriculum_fraction >= 0 && m.curriculum_fraction <= 1,
           "model.curriculum_fraction = " + std::to_string(m.curriculum_fraction) + "; expected 0..1");
   Require(m.history >= 1, "model.history must be >= 1");
@@ -233,8 +268,9 @@ void Validate(const Flow2ActConfig& c) {
   Require(c.objective.fraction_r_zero >= 0 && c.objective.fraction_r_equals_t + c.objective.fraction_r_zero <= 1,
           "objective.fraction_r_zero = " + std::to_string(c.objective.fraction_r_zero) +
               "; expected >= 0 with fraction_r_equals_t + fraction_r_zero <= 1");
-  Require(c.objective.time_distribution == "logit_normal" || c.objective.time_distribution == "uniform",
-          "objective.time_distribution = '" + c.objective.time_distribution + "'; expected 'logit_normal' or 'uniform'");
+  Require(
+      c.objective.time_distribution == "logit_normal" || c.objective.time_distribution == "uniform",
+      "objective.time_distribution = '" + c.objective.time_distribution + "'; expected 'logit_normal' or 'uniform'");
   Require(c.train.steps > 0 && c.train.batch > 0, "train.steps and train.batch must be positive");
   Require(c.train.loader_threads >= 0, "train.loader_threads must be >= 0");
   Require(c.train.ema_decay >= 0 && c.train.ema_decay < 1, "train.ema_decay must be in [0, 1)");

@@ -2,8 +2,9 @@
 // (policy/configs/*.json) and stored whole in every checkpoint. Plain C++: the CLI and the sweep
 // read configs without including libtorch.
 //
-// Defaults are the CPU scale (flow2act_cpu.json); policy.md lists where each paper-scale value
-// comes from. Every Table V ablation is one switch:
+// Defaults are the CPU scale (flow2act_cpu.json); flow2act_paper.json is the Flow2Act paper's
+// scale, and docs/flow2act.md says where values the paper leaves open come from. Every Table V
+// ablation is one switch:
 //   w/o vision foundation model  model.backbone = "scratch"
 //   w/o SSD                      model.fusion.kind = "attention"
 //   w/o MeanFlow                 model.head = "flowmatch"
@@ -42,14 +43,14 @@ struct ModelConfig {
   int64_t d_model = 128;
   FusionConfig fusion;
   // Point encoder (PointNet++ set abstraction).
-  int64_t points = 2048;       // points kept from the cameras' clouds (inside the workspace)
-  int64_t geo_tokens = 64;     // farthest-point-sampled centres
-  int64_t group_size = 16;     // neighbours per centre
+  int64_t points = 2048;    // points kept from the cameras' clouds (inside the workspace)
+  int64_t geo_tokens = 64;  // farthest-point-sampled centres
+  int64_t group_size = 16;  // neighbours per centre
   // Dynamic Radius Schedule, in normalised workspace units ([-1, 1]).
   bool drs = true;
-  double drs_r0 = 1.2;         // FlowRAM's effective radius
+  double drs_r0 = 1.2;  // FlowRAM's effective radius
   double drs_r_min = 0.3;
-  double drs_global_above = 0.9;  // noise level t above which the view stays global (FlowRAM)
+  double drs_global_above = 0.9;           // noise level t above which the view stays global (FlowRAM)
   double curriculum_fraction = 2.0 / 3.0;  // phase I (global points) for this fraction of steps
   // Language and proprioception.
   int64_t text_max_tokens = 24;
@@ -79,9 +80,9 @@ struct ObjectiveConfig {
 };
 
 struct AugmentConfig {
-  double translate = 0.03;     // metres, uniform per axis, applied to the whole scene and the action
-  double yaw_deg = 5.0;        // rotation about the vertical axis through the workspace centre
-  double point_jitter = 0.002; // metres, per point
+  double translate = 0.03;         // metres, uniform per axis, applied to the whole scene and the action
+  double yaw_deg = 5.0;            // rotation about the vertical axis through the workspace centre
+  double point_jitter = 0.002;     // metres, per point
   bool random_instruction = true;  // pick one of the variation's templates per sample
 };
 

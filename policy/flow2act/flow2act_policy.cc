@@ -23,14 +23,14 @@ class Flow2ActPolicy : public policy::Policy {
     if (config.checkpoint.empty()) {
       throw std::invalid_argument(name_ + ": needs --checkpoint RUN_DIR/checkpoint.pt (from mjbench train)");
     }
-    torch::set_num_threads(1);  // platform.md: more threads than cores only slows OpenBLAS down
+    torch::set_num_threads(1);  // more threads than cores only slows OpenBLAS down
     LoadedCheckpoint loaded = LoadCheckpoint(config.checkpoint);
     meta_ = loaded.meta;
     if (meta_.config.model.head != expected_head) {
       throw std::invalid_argument(name_ + ": checkpoint '" + config.checkpoint + "' has head '" +
                                   meta_.config.model.head + "'; this policy needs a '" + expected_head +
-                                  "' checkpoint (use --policy " + (expected_head == "meanflow" ? "flowmatch" : "flow2act") +
-                                  ")");
+                                  "' checkpoint (use --policy " +
+                                  (expected_head == "meanflow" ? "flowmatch" : "flow2act") + ")");
     }
     backbone_ = MakeFrozenBackbone(meta_.config.model);
     nfe_ = static_cast<int>(config.options.GetInt("nfe", default_nfe));
@@ -44,21 +44,18 @@ class Flow2ActPolicy : public policy::Policy {
 
   std::map<std::string, std::string> settings() const override {
     const ModelConfig& m = meta_.config.model;
-    return {{"nfe", std::to_string(nfe_)},
-            {"head", m.head},
-            {"backbone", m.backbone},
-            {"fusion", m.fusion.kind},
-            {"drs", m.drs ? "1" : "0"},
-            {"curriculum_fraction", std::to_string(m.curriculum_fraction)},
-            {"config", meta_.config.name},
-            {"trained_steps", std::to_string(meta_.step)},
+    return {{"nfe", std::to_string(nfe_)}, {"head", m.head},
+            {"backbone", m.backbone},      {"fusion", m.fusion.kind},
+            {"drs", m.drs ? "1" : "0"},    {"curriculum_fraction", std::to_string(m.curriculum_fraction)},
+            {"config", meta_.config.name}, {"trained_steps", std::to_string(meta_.step)},
             {"trained_tasks", meta_.tasks}};
   }
 
   void Reset(const policy::TaskDescription& task) override {
     for (const std::string& cam : meta_.config.model.cameras) {
       if (std::find(task.cameras.begin(), task.cameras.end(), cam) == task.cameras.end()) {
-        throw std::invalid_argument(name_ + ": the model reads camera '" + cam + "', which the protocol does not render");
+        throw std::invalid_argument(name_ + ": the model reads camera '" + cam +
+                                    "', which the protocol does not render");
       }
     }
     instructions_ = task.instructions.empty() ? std::vector<std::string>{task.instruction} : task.instructions;
@@ -90,18 +87,18 @@ class Flow2ActPolicy : public policy::Policy {
 }  // namespace
 
 void RegisterFlow2ActPolicies() {
-  policy::RegisterPolicy({"flow2act",
-                          "Flow2Act (MeanFlow head) from a checkpoint of mjbench train; nfe evaluations (default 1)",
-                          {"nfe", "ema", "seed"},
-                          [](const policy::PolicyConfig& c) {
-                            return std::make_unique<Flow2ActPolicy>("flow2act", c, "meanflow", 1);
-                          }});
-  policy::RegisterPolicy({"flowmatch",
-                          "the same network trained with flow matching (Table V w/o MeanFlow); nfe Euler steps (default 16)",
-                          {"nfe", "ema", "seed"},
-                          [](const policy::PolicyConfig& c) {
-                            return std::make_unique<Flow2ActPolicy>("flowmatch", c, "flowmatch", 16);
-                          }});
+  policy::RegisterPolicy(
+      {"flow2act",
+       "Flow2Act (MeanFlow head) from a checkpoint of mjbench train; nfe evaluations (default 1)",
+       {"nfe", "ema", "seed"},
+       [](const policy::PolicyConfig& c) { return std::make_unique<Flow2ActPolicy>("flow2act", c, "meanflow", 1); }});
+  policy::RegisterPolicy(
+      {"flowmatch",
+       "the same network trained with flow matching (Table V w/o MeanFlow); nfe Euler steps (default 16)",
+       {"nfe", "ema", "seed"},
+       [](const policy::PolicyConfig& c) {
+         return std::make_unique<Flow2ActPolicy>("flowmatch", c, "flowmatch", 16);
+       }});
 }
 
 }  // namespace mjbench::flow2act

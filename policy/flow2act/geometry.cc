@@ -72,16 +72,20 @@ torch::Tensor RotationToQuaternion(const torch::Tensor& R) {
     double w, x, y, z;
     if (tr > 0) {
       const double s = std::sqrt(tr + 1.0) * 2;
-      w = 0.25 * s, x = (a[i][2][1] - a[i][1][2]) / s, y = (a[i][0][2] - a[i][2][0]) / s, z = (a[i][1][0] - a[i][0][1]) / s;
+      w = 0.25 * s, x = (a[i][2][1] - a[i][1][2]) / s, y = (a[i][0][2] - a[i][2][0]) / s,
+      z = (a[i][1][0] - a[i][0][1]) / s;
     } else if (m00 > m11 && m00 > m22) {
       const double s = std::sqrt(1.0 + m00 - m11 - m22) * 2;
-      w = (a[i][2][1] - a[i][1][2]) / s, x = 0.25 * s, y = (a[i][0][1] + a[i][1][0]) / s, z = (a[i][0][2] + a[i][2][0]) / s;
+      w = (a[i][2][1] - a[i][1][2]) / s, x = 0.25 * s, y = (a[i][0][1] + a[i][1][0]) / s,
+      z = (a[i][0][2] + a[i][2][0]) / s;
     } else if (m11 > m22) {
       const double s = std::sqrt(1.0 + m11 - m00 - m22) * 2;
-      w = (a[i][0][2] - a[i][2][0]) / s, x = (a[i][0][1] + a[i][1][0]) / s, y = 0.25 * s, z = (a[i][1][2] + a[i][2][1]) / s;
+      w = (a[i][0][2] - a[i][2][0]) / s, x = (a[i][0][1] + a[i][1][0]) / s, y = 0.25 * s,
+      z = (a[i][1][2] + a[i][2][1]) / s;
     } else {
       const double s = std::sqrt(1.0 + m22 - m00 - m11) * 2;
-      w = (a[i][1][0] - a[i][0][1]) / s, x = (a[i][0][2] + a[i][2][0]) / s, y = (a[i][1][2] + a[i][2][1]) / s, z = 0.25 * s;
+      w = (a[i][1][0] - a[i][0][1]) / s, x = (a[i][0][2] + a[i][2][0]) / s, y = (a[i][1][2] + a[i][2][1]) / s,
+      z = 0.25 * s;
     }
     const double sign = w < 0 ? -1.0 : 1.0;
     const double n = std::sqrt(w * w + x * x + y * y + z * z);

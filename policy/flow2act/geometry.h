@@ -1,8 +1,9 @@
 // Action and point geometry: workspace normalisation and the continuous 6D rotation.
 //
-// Positions are mapped to [-1, 1] per axis by the workspace bounds (policy.md: p_hat = 2 (p - min) /
-// (max - min) - 1, the same map for actions, gripper history and points). Rotations are the first
-// two columns of R, stacked as (R00 R10 R20 R01 R11 R21); Gram-Schmidt recovers R from any 6 numbers.
+// Positions are mapped to [-1, 1] per axis by the workspace bounds, as 3D Diffuser Actor's and
+// FlowRAM's code do (p_hat = 2 (p - min) / (max - min) - 1, the same map for actions, gripper
+// history and points). Rotations are the first two columns of R, stacked as
+// (R00 R10 R20 R01 R11 R21); Gram-Schmidt recovers R from any 6 numbers.
 #pragma once
 
 #include <array>
@@ -22,7 +23,7 @@ struct Workspace {
   double Scale() const;
 };
 
-// The action bounds plus a margin (policy.md, from 3DDA's gripper bounds).
+// The action bounds plus a margin (after 3D Diffuser Actor's gripper bounds, in its code).
 Workspace DefaultWorkspace(double margin);
 
 // [..., 3, 3] -> [..., 6] and back. Rotation6D of an orthonormal R round-trips exactly up to rounding.

@@ -157,7 +157,8 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
   float* ppos = out.patch_pos.data_ptr<float>();
   float* phas = out.patch_has.data_ptr<float>();
   for (int64_t c = 0; c < C; ++c) {
-    if (static_cast<int64_t>(sample.rgb[c].size()) != S * S * 3 || static_cast<int64_t>(sample.xyz[c].size()) != S * S * 3) {
+    if (static_cast<int64_t>(sample.rgb[c].size()) != S * S * 3 ||
+        static_cast<int64_t>(sample.xyz[c].size()) != S * S * 3) {
       throw std::invalid_argument("sample camera " + std::to_string(c) + " is not " + std::to_string(S) + "x" +
                                   std::to_string(S));
     }
@@ -222,8 +223,9 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
   // Instruction: the first template, or (augmenting) any of them.
   std::string instruction = sample.instructions.empty() ? "" : sample.instructions.front();
   if (options.random_instruction && sample.instructions.size() > 1) {
-    instruction = sample.instructions[static_cast<size_t>(rng.Uniform() * sample.instructions.size()) %
-                                      sample.instructions.size()];
+    instruction =
+        sample
+            .instructions[static_cast<size_t>(rng.Uniform() * sample.instructions.size()) % sample.instructions.size()];
   }
   out.text = torch::tensor(vocab.Encode(instruction, model.text_max_tokens), torch::kInt64);
 

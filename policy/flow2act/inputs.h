@@ -22,9 +22,9 @@
 
 namespace mjbench::flow2act {
 
-constexpr int64_t kPatch = 16;      // pixels per semantic token side (RADIO's ViT-B/16 patch)
-constexpr int64_t kActionDim = 9;   // normalised position (3) + 6D rotation (6)
-constexpr int64_t kPoseDim = 10;    // history token: normalised position, 6D rotation, open
+constexpr int64_t kPatch = 16;     // pixels per semantic token side (RADIO's ViT-B/16 patch)
+constexpr int64_t kActionDim = 9;  // normalised position (3) + 6D rotation (6)
+constexpr int64_t kPoseDim = 10;   // history token: normalised position, 6D rotation, open
 
 // Words of an instruction: lower case, split at anything that is not a letter or digit.
 std::vector<std::string> Tokenize(const std::string& text);
@@ -44,12 +44,12 @@ struct GripperPose {
 };
 
 struct RawSample {
-  std::vector<std::vector<uint8_t>> rgb;  // per model camera: S x S x 3
-  std::vector<std::vector<float>> xyz;    // per model camera: S x S x 3 world metres, NaN = no hit
-  std::vector<GripperPose> history;       // oldest first, the current pose last (model.history long)
-  std::vector<std::string> instructions;  // the variation's templates
+  std::vector<std::vector<uint8_t>> rgb;          // per model camera: S x S x 3
+  std::vector<std::vector<float>> xyz;            // per model camera: S x S x 3 world metres, NaN = no hit
+  std::vector<GripperPose> history;               // oldest first, the current pose last (model.history long)
+  std::vector<std::string> instructions;          // the variation's templates
   std::optional<planner::KeyframeAction> action;  // training target
-  int64_t feature_index = -1;  // row of a precomputed feature cache (frozen backbones), -1: none
+  int64_t feature_index = -1;                     // row of a precomputed feature cache (frozen backbones), -1: none
 };
 
 // Copies the model's cameras out of an observation (throws std::invalid_argument naming a missing
@@ -73,7 +73,7 @@ struct Features {
   torch::Tensor text;       // [T] int64
   int64_t feature_index = -1;
   // Targets (zeros when the sample has no action).
-  torch::Tensor action;     // [9]
+  torch::Tensor action;  // [9]
   float open = 0;
   float ignore_collisions = 0;
 };

@@ -28,14 +28,13 @@ void CheckBatched(const char* function, const char* name, const torch::Tensor& t
 void CheckLike(const char* function, const char* name, const torch::Tensor& tensor, const char* like_name,
                const torch::Tensor& like) {
   if (!tensor.defined() || tensor.sizes() != like.sizes() || tensor.scalar_type() != like.scalar_type()) {
-    Fail(std::string(function) + ": " + name + " " + Shape(tensor) + " must match " + like_name + " " +
-         Shape(like) + " in shape and dtype");
+    Fail(std::string(function) + ": " + name + " " + Shape(tensor) + " must match " + like_name + " " + Shape(like) +
+         " in shape and dtype");
   }
 }
 
 void CheckTime(const char* function, const char* name, const torch::Tensor& time, const torch::Tensor& like) {
-  if (!time.defined() || time.dim() != 1 || time.size(0) != like.size(0) ||
-      time.scalar_type() != like.scalar_type()) {
+  if (!time.defined() || time.dim() != 1 || time.size(0) != like.size(0) || time.scalar_type() != like.scalar_type()) {
     Fail(std::string(function) + ": " + name + " must be [" + std::to_string(like.size(0)) + "] of the dtype of " +
          Shape(like) + ", got " + Shape(time));
   }
@@ -46,8 +45,8 @@ void CheckSteps(const char* function, int steps) {
 }
 
 // A field's output must have z's shape.
-torch::Tensor CheckedCall(const char* function, const VelocityField& u, const torch::Tensor& z,
-                          const torch::Tensor& r, const torch::Tensor& t) {
+torch::Tensor CheckedCall(const char* function, const VelocityField& u, const torch::Tensor& z, const torch::Tensor& r,
+                          const torch::Tensor& t) {
   torch::Tensor out = u(z, r, t);
   if (!out.defined() || out.sizes() != z.sizes()) {
     Fail(std::string(function) + ": the velocity field returned " + Shape(out) + " for z " + Shape(z));
@@ -135,8 +134,8 @@ FlowTimes SampleMeanFlowTimes(int64_t batch, const FlowObjectiveOptions& options
                               const torch::TensorOptions& tensor_options) {
   CheckBatch("SampleMeanFlowTimes", batch);
   ValidateFlowObjectiveOptions(options);
-  const torch::Tensor pair = DrawTimes(batch, 2, options.time_distribution, options.time_mean, options.time_std,
-                                       generator, tensor_options);
+  const torch::Tensor pair =
+      DrawTimes(batch, 2, options.time_distribution, options.time_mean, options.time_std, generator, tensor_options);
   FlowTimes times{torch::minimum(pair[0], pair[1]), torch::maximum(pair[0], pair[1])};
   // Random subsets (not the first rows: batches need not be shuffled) of fixed sizes get r = t and r = 0.
   const auto count = [batch](double fraction) {
@@ -159,8 +158,8 @@ torch::Tensor SampleFlowMatchingTimes(int64_t batch, const FlowObjectiveOptions&
                                       const torch::TensorOptions& tensor_options) {
   CheckBatch("SampleFlowMatchingTimes", batch);
   ValidateFlowObjectiveOptions(options);
-  return DrawTimes(batch, 1, options.time_distribution, options.flow_matching_time_mean,
-                   options.flow_matching_time_std, generator, tensor_options)[0];
+  return DrawTimes(batch, 1, options.time_distribution, options.flow_matching_time_mean, options.flow_matching_time_std,
+                   generator, tensor_options)[0];
 }
 
 std::pair<torch::Tensor, torch::Tensor> MeanFlowJvp(const VelocityField& u, const torch::Tensor& z,
@@ -264,8 +263,7 @@ torch::Tensor SampleFlowMatching(const VelocityField& u, const torch::Tensor& no
 double EnergyDistance(const torch::Tensor& a, const torch::Tensor& b) {
   if (!a.defined() || !b.defined() || a.dim() != 2 || b.dim() != 2 || a.size(0) < 1 || b.size(0) < 1 ||
       a.size(1) != b.size(1)) {
-    Fail("EnergyDistance: expected sample sets [n, D] and [m, D] with n, m >= 1, got " + Shape(a) + " and " +
-         Shape(b));
+    Fail("EnergyDistance: expected sample sets [n, D] and [m, D] with n, m >= 1, got " + Shape(a) + " and " + Shape(b));
   }
   torch::NoGradGuard no_grad;
   const torch::Tensor x = a.detach().to(torch::kDouble);

@@ -60,17 +60,18 @@ torch::Tensor ScratchEncoderImpl::forward(const torch::Tensor& images) {
 }
 
 PointEncoderImpl::PointEncoderImpl(int64_t out_dim) {
-  mlp_ = register_module("mlp", nn::Sequential(nn::Linear(9, 64), nn::LayerNorm(nn::LayerNormOptions({64})), nn::SiLU(),
-                                               nn::Linear(64, 128), nn::LayerNorm(nn::LayerNormOptions({128})),
-                                               nn::SiLU()));
+  mlp_ = register_module("mlp",
+                         nn::Sequential(nn::Linear(9, 64), nn::LayerNorm(nn::LayerNormOptions({64})), nn::SiLU(),
+                                        nn::Linear(64, 128), nn::LayerNorm(nn::LayerNormOptions({128})), nn::SiLU()));
   proj_ = register_module("proj", nn::Linear(128, out_dim));
 }
 
-std::pair<torch::Tensor, torch::Tensor> PointEncoderImpl::forward(const torch::Tensor& points, const torch::Tensor& centres,
+std::pair<torch::Tensor, torch::Tensor> PointEncoderImpl::forward(const torch::Tensor& points,
+                                                                  const torch::Tensor& centres,
                                                                   const torch::Tensor& groups) {
   const int64_t B = points.size(0), M = groups.size(1), K = groups.size(2), Fdim = points.size(2);
   const auto batch_index = torch::arange(B, torch::kInt64).view({B, 1, 1});
-  const auto grouped = points.index({batch_index.expand({B, M, K}), groups});  // [B, M, K, 6]
+  const auto grouped = points.index({batch_index.expand({B, M, K}), groups});            // [B, M, K, 6]
   const auto centre = points.index({batch_index.view({B, 1}).expand({B, M}), centres});  // [B, M, 6]
   const auto centre_xyz = centre.index({Slice(), Slice(), Slice(0, 3)});
   const auto xyz = grouped.index({Slice(), Slice(), Slice(), Slice(0, 3)});
@@ -104,7 +105,8 @@ Flow2ActNetImpl::Flow2ActNetImpl(const ModelConfig& config, int64_t vocab_size, 
   history_proj_ = register_module("history_proj", nn::Linear(kPoseDim, D));
   history_index_ = register_parameter("history_index", torch::randn({config.history, D}) * 0.02);
   readout_ = register_parameter("readout", torch::randn({D}) * 0.02);
-  time_mlp_ = register_module("time_mlp", nn::Sequential(nn::Linear(4 * kTimeFrequencies, D), nn::SiLU(), nn::Linear(D, D)));
+  time_mlp_ =
+      register_module("time_mlp", nn::Sequential(nn::Linear(4 * kTimeFrequencies, D), nn::SiLU(), nn::Linear(D, D)));
   action_proj_ = register_module("action_proj", nn::Linear(kActionDim, D));
   fusion_ = register_module("fusion", MakeFusion(FusionOptionsFrom(config.fusion, D)));
   // The head also sees the noisy action itself: at t = 1 the target e - a is linear in z, which the head can then
@@ -133,7 +135,8 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
     const auto images = batch.rgb.flatten(0, 1);  // [B*C, 3, S, S]
     semantic = scratch_->forward(images).view({B, C, -1, config_.d_model});
   } else {
-    if (!features.defined()) throw std::invalid_argument("Flow2ActNet: backbone '" + config_.backbone + "' needs features");
+    if (!features.defined())
+      throw std::invalid_argument("Flow2ActNet: backbone '" + config_.backbone + "' needs features");
     semantic = feature_proj_(features.flatten(3).transpose(2, 3));  // [B, C, P, D]
   }
   semantic = (semantic + camera_embedding_.view({1, C, 1, -1})).flatten(1, 2);
@@ -150,7 +153,8 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
   Context c;
   c.semantic = semantic.size(1);
   c.tokens = torch::cat({semantic, text, history, readout}, 1);
-  c.positions = torch::cat({batch.patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
+  c.positions =
+      torch::cat({batch.patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
   c.has = torch::cat({batch.patch_has, none(T), torch::ones({B, H}, semantic.options()), none(1)}, 1);
   c.points = batch.points;
   return c;
@@ -163,13 +167,14 @@ VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Te
   const PointGroups groups = GroupPoints(context.points, position, radii, config_.geo_tokens, config_.group_size);
   auto [geo, geo_pos] = point_encoder_->forward(context.points, groups.centres, groups.groups);
 
-  const auto time = TimeEmbedding(r, t);                    // [B, D]
+  const auto time = TimeEmbedding(r, t);                      // [B, D]
   const auto action = (action_proj_(z) + time).unsqueeze(1);  // [B, 1, D]
   const int64_t S = context.semantic;
   const auto rest = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(S, torch::indexing::None)}); };
   const auto head = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(0, S)}); };
   const auto tokens = torch::cat({head(context.tokens), geo, rest(context.tokens), action}, 1);
-  const auto positions = torch::cat({head(context.positions), geo_pos, rest(context.positions), position.unsqueeze(1)}, 1);
+  const auto positions =
+      torch::cat({head(context.positions), geo_pos, rest(context.positions), position.unsqueeze(1)}, 1);
   const auto ones = torch::ones({B, geo.size(1)}, z.options());
   const auto has = torch::cat({head(context.has), ones, rest(context.has), torch::ones({B, 1}, z.options())}, 1);
 

@@ -89,11 +89,11 @@ class Flow2ActNetImpl : public torch::nn::Module {
   torch::Tensor camera_embedding_;           // [C, D]
   PointEncoder point_encoder_{nullptr};
   torch::nn::Embedding word_embedding_{nullptr};
-  torch::Tensor text_position_;              // [T, D]
+  torch::Tensor text_position_;  // [T, D]
   std::shared_ptr<TokenFusion> text_encoder_;
   torch::nn::Linear history_proj_{nullptr};
-  torch::Tensor history_index_;              // [H, D]
-  torch::Tensor readout_;                    // [D]
+  torch::Tensor history_index_;  // [H, D]
+  torch::Tensor readout_;        // [D]
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::Linear action_proj_{nullptr};
   std::shared_ptr<TokenFusion> fusion_;

@@ -74,8 +74,8 @@ std::vector<int64_t> KNearest(const float* xyz, const std::vector<int64_t>& cand
   return out;
 }
 
-PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_centres, const std::vector<double>& radii,
-                        int64_t m, int64_t k) {
+PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_centres,
+                        const std::vector<double>& radii, int64_t m, int64_t k) {
   using torch::indexing::Slice;
   const int64_t batch = points.size(0), n = points.size(1);
   const auto xyz = points.detach().index({Slice(), Slice(), Slice(0, 3)}).to(torch::kFloat32).contiguous();

@@ -37,8 +37,8 @@ struct PointGroups {
   torch::Tensor centres;
   torch::Tensor groups;
 };
-PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_centres, const std::vector<double>& radii,
-                        int64_t m, int64_t k);
+PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_centres,
+                        const std::vector<double>& radii, int64_t m, int64_t k);
 
 // The DRS radius at noise level t (t = 1 noise, 0 data): r = (1 - i)(r0 - r_min) + r_min with
 // i = 1 - t the normalised step from noise to data, global above drs_global_above, and global

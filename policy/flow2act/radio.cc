@@ -42,8 +42,7 @@ void Require(bool ok, const std::string& what) {
 
 // ----- metadata ("radio.*" entries written by scripts/convert_radio.py) -------------------------
 
-[[noreturn]] void MetadataError(const std::string& path, const std::string& key,
-                                const std::string& what) {
+[[noreturn]] void MetadataError(const std::string& path, const std::string& key, const std::string& what) {
   throw std::runtime_error("RADIO weights '" + path + "': metadata '" + key + "' " + what);
 }
 
@@ -72,8 +71,7 @@ double ParseDouble(const std::string& path, const std::string& key, const std::s
   return value;
 }
 
-std::vector<int64_t> ParseList(const std::string& path, const std::string& key,
-                               const std::string& text) {
+std::vector<int64_t> ParseList(const std::string& path, const std::string& key, const std::string& text) {
   std::vector<int64_t> out;
   if (text.empty()) return out;
   size_t start = 0;
@@ -87,8 +85,8 @@ std::vector<int64_t> ParseList(const std::string& path, const std::string& key,
 }
 
 // Applies every "radio.*" entry present in `metadata` to `options`; returns the keys it found.
-std::set<std::string> ApplyMetadata(const std::map<std::string, std::string>& metadata,
-                                    const std::string& path, RadioOptions& options) {
+std::set<std::string> ApplyMetadata(const std::map<std::string, std::string>& metadata, const std::string& path,
+                                    RadioOptions& options) {
   std::set<std::string> found;
   const auto get = [&](const char* key, const std::function<void(const std::string&)>& set) {
     const auto it = metadata.find(key);
@@ -109,25 +107,29 @@ std::set<std::string> ApplyMetadata(const std::map<std::string, std::string>& me
   integer("radio.max_grid", options.max_grid);
   get("radio.summary_idxs",
       [&](const std::string& v) { options.summary_idxs = ParseList(path, "radio.summary_idxs", v); });
-  get("radio.final_norm",
-      [&](const std::string& v) { options.final_norm = ParseBool(path, "radio.final_norm", v); });
-  get("radio.layer_norm_eps", [&](const std::string& v) {
-    options.layer_norm_eps = ParseDouble(path, "radio.layer_norm_eps", v);
-  });
-  get("radio.cpe_align_corners", [&](const std::string& v) {
-    options.cpe_align_corners = ParseBool(path, "radio.cpe_align_corners", v);
-  });
-  get("radio.feature_normalizer", [&](const std::string& v) {
-    options.feature_normalizer = ParseBool(path, "radio.feature_normalizer", v);
-  });
+  get("radio.final_norm", [&](const std::string& v) { options.final_norm = ParseBool(path, "radio.final_norm", v); });
+  get("radio.layer_norm_eps",
+      [&](const std::string& v) { options.layer_norm_eps = ParseDouble(path, "radio.layer_norm_eps", v); });
+  get("radio.cpe_align_corners",
+      [&](const std::string& v) { options.cpe_align_corners = ParseBool(path, "radio.cpe_align_corners", v); });
+  get("radio.feature_normalizer",
+      [&](const std::string& v) { options.feature_normalizer = ParseBool(path, "radio.feature_normalizer", v); });
   return found;
 }
 
 constexpr const char* kMetadataKeys[] = {
-    "radio.patch_size",     "radio.dim",          "radio.depth",
-    "radio.heads",          "radio.mlp_ratio",    "radio.num_cls_tokens",
-    "radio.num_registers",  "radio.max_grid",     "radio.summary_idxs",
-    "radio.final_norm",     "radio.layer_norm_eps", "radio.cpe_align_corners",
+    "radio.patch_size",
+    "radio.dim",
+    "radio.depth",
+    "radio.heads",
+    "radio.mlp_ratio",
+    "radio.num_cls_tokens",
+    "radio.num_registers",
+    "radio.max_grid",
+    "radio.summary_idxs",
+    "radio.final_norm",
+    "radio.layer_norm_eps",
+    "radio.cpe_align_corners",
     "radio.feature_normalizer",
 };
 
@@ -151,8 +153,7 @@ void RadioOptions::Validate() const {
   Require(max_grid > 0, "max_grid " + std::to_string(max_grid) + " must be positive");
   Require(!summary_idxs.empty(), "summary_idxs must not be empty");
   for (const int64_t i : summary_idxs) {
-    Require(i >= 0 && i < num_cls_tokens, "summary_idxs entry " + std::to_string(i) +
-                                              " outside [0, num_cls_tokens " +
+    Require(i >= 0 && i < num_cls_tokens, "summary_idxs entry " + std::to_string(i) + " outside [0, num_cls_tokens " +
                                               std::to_string(num_cls_tokens) + ")");
   }
   Require(layer_norm_eps > 0, "layer_norm_eps must be positive");
@@ -164,8 +165,7 @@ RadioOptions ReadRadioOptions(const std::string& safetensors_path) {
   const std::set<std::string> found = ApplyMetadata(header.metadata, safetensors_path, options);
   for (const char* key : kMetadataKeys) {
     if (!found.count(key)) {
-      MetadataError(safetensors_path, key,
-                    "is missing (was the file written by scripts/convert_radio.py?)");
+      MetadataError(safetensors_path, key, "is missing (was the file written by scripts/convert_radio.py?)");
     }
   }
   try {
@@ -180,16 +180,14 @@ namespace radio_detail {
 
 InputConditionerImpl::InputConditionerImpl() {
   norm_mean = register_buffer(
-      "norm_mean", torch::tensor({kClipMean[0], kClipMean[1], kClipMean[2]}, torch::dtype(torch::kFloat32))
-                       .view({3, 1, 1}));
+      "norm_mean",
+      torch::tensor({kClipMean[0], kClipMean[1], kClipMean[2]}, torch::dtype(torch::kFloat32)).view({3, 1, 1}));
   norm_std = register_buffer(
       "norm_std",
       torch::tensor({kClipStd[0], kClipStd[1], kClipStd[2]}, torch::dtype(torch::kFloat32)).view({3, 1, 1}));
 }
 
-torch::Tensor InputConditionerImpl::forward(const torch::Tensor& x) {
-  return (x - norm_mean) / norm_std;
-}
+torch::Tensor InputConditionerImpl::forward(const torch::Tensor& x) { return (x - norm_mean) / norm_std; }
 
 ClsTokenImpl::ClsTokenImpl(int64_t count, int64_t dim) {
   token = register_parameter("token", torch::randn({count, dim}) / std::sqrt(double(dim)));
@@ -201,11 +199,9 @@ PatchGeneratorImpl::PatchGeneratorImpl(const RadioOptions& options)
       max_grid_(options.max_grid),
       align_corners_(options.cpe_align_corners) {
   embedder = register_module(
-      "embedder", torch::nn::Linear(torch::nn::LinearOptions(3 * patch_size_ * patch_size_, dim_)
-                                        .bias(false)));
+      "embedder", torch::nn::Linear(torch::nn::LinearOptions(3 * patch_size_ * patch_size_, dim_).bias(false)));
   InitLinear(embedder);
-  pos_embed = register_parameter(
-      "pos_embed", torch::randn({1, max_grid_ * max_grid_, dim_}) / std::sqrt(double(dim_)));
+  pos_embed = register_parameter("pos_embed", torch::randn({1, max_grid_ * max_grid_, dim_}) / std::sqrt(double(dim_)));
   cls_token = register_module("cls_token", ClsToken(options.num_skip(), dim_));
 }
 
@@ -231,9 +227,8 @@ torch::Tensor PatchGeneratorImpl::forward(const torch::Tensor& x) {
   const int64_t cols = x.size(3) / patch_size_;
   const int64_t p = patch_size_;
   // [B, 3, rows*p, cols*p] -> [B, rows*cols, 3*p*p], each patch flattened as (c, y, x).
-  torch::Tensor patches = x.reshape({b, 3, rows, p, cols, p})
-                              .permute({0, 2, 4, 1, 3, 5})
-                              .reshape({b, rows * cols, 3 * p * p});
+  torch::Tensor patches =
+      x.reshape({b, 3, rows, p, cols, p}).permute({0, 2, 4, 1, 3, 5}).reshape({b, rows * cols, 3 * p * p});
   torch::Tensor tokens = embedder(patches) + PositionEmbedding(rows, cols);
   torch::Tensor prefix = cls_token->token.unsqueeze(0).expand({b, -1, -1});
   return torch::cat({prefix, tokens}, 1);
@@ -286,9 +281,7 @@ FeatureNormalizerImpl::FeatureNormalizerImpl(int64_t dim) {
   tx = register_buffer("tx", torch::eye(dim));
 }
 
-torch::Tensor FeatureNormalizerImpl::forward(const torch::Tensor& x) {
-  return torch::matmul(x - mean, tx.t());
-}
+torch::Tensor FeatureNormalizerImpl::forward(const torch::Tensor& x) { return torch::matmul(x - mean, tx.t()); }
 
 }  // namespace radio_detail
 
@@ -300,12 +293,10 @@ RadioVitImpl::RadioVitImpl(RadioOptions options) : options_(std::move(options)) 
   for (int64_t i = 0; i < options_.depth; ++i) blocks->push_back(radio_detail::Block(options_));
   if (options_.final_norm) {
     norm = register_module(
-        "norm", torch::nn::LayerNorm(
-                    torch::nn::LayerNormOptions({options_.dim}).eps(options_.layer_norm_eps)));
+        "norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({options_.dim}).eps(options_.layer_norm_eps)));
   }
   if (options_.feature_normalizer) {
-    feature_normalizer =
-        register_module("feature_normalizer", radio_detail::FeatureNormalizer(options_.dim));
+    feature_normalizer = register_module("feature_normalizer", radio_detail::FeatureNormalizer(options_.dim));
   }
   summary_idxs = register_buffer("summary_idxs", torch::tensor(options_.summary_idxs, torch::dtype(torch::kInt64)));
 }
@@ -346,9 +337,7 @@ RadioOutput RadioVitImpl::Encode(const torch::Tensor& images) {
   out.summary = tokens.index_select(1, summary_idxs).reshape({b, -1});
   torch::Tensor patches = tokens.slice(1, options_.num_skip());
   if (feature_normalizer) patches = feature_normalizer(patches);
-  out.features = patches.reshape({b, rows, cols, options_.dim})
-                     .permute({0, 3, 1, 2})
-                     .contiguous();
+  out.features = patches.reshape({b, rows, cols, options_.dim}).permute({0, 3, 1, 2}).contiguous();
   return out;
 }
 
@@ -373,17 +362,14 @@ void LoadRadioWeights(RadioVit& model, const std::string& safetensors_path) {
   RadioOptions from_file = model->options();
   const std::set<std::string> found = ApplyMetadata(metadata, safetensors_path, from_file);
   const RadioOptions& mine = model->options();
-  const auto check = [&](const char* key, bool same, const std::string& file_value,
-                         const std::string& model_value) {
+  const auto check = [&](const char* key, bool same, const std::string& file_value, const std::string& model_value) {
     if (found.count(key) && !same) {
-      throw std::runtime_error(where + "metadata " + key + " = " + file_value +
-                               " but the model has " + model_value +
+      throw std::runtime_error(where + "metadata " + key + " = " + file_value + " but the model has " + model_value +
                                " (build it from ReadRadioOptions(path))");
     }
   };
   const auto b2s = [](bool v) { return std::string(v ? "true" : "false"); };
-  check("radio.final_norm", from_file.final_norm == mine.final_norm, b2s(from_file.final_norm),
-        b2s(mine.final_norm));
+  check("radio.final_norm", from_file.final_norm == mine.final_norm, b2s(from_file.final_norm), b2s(mine.final_norm));
   check("radio.cpe_align_corners", from_file.cpe_align_corners == mine.cpe_align_corners,
         b2s(from_file.cpe_align_corners), b2s(mine.cpe_align_corners));
   check("radio.layer_norm_eps",
@@ -391,30 +377,28 @@ void LoadRadioWeights(RadioVit& model, const std::string& safetensors_path) {
         std::to_string(from_file.layer_norm_eps), std::to_string(mine.layer_norm_eps));
   check("radio.feature_normalizer", from_file.feature_normalizer == mine.feature_normalizer,
         b2s(from_file.feature_normalizer), b2s(mine.feature_normalizer));
-  check("radio.heads", from_file.heads == mine.heads, std::to_string(from_file.heads),
-        std::to_string(mine.heads));
+  check("radio.heads", from_file.heads == mine.heads, std::to_string(from_file.heads), std::to_string(mine.heads));
   check("radio.num_cls_tokens", from_file.num_cls_tokens == mine.num_cls_tokens,
         std::to_string(from_file.num_cls_tokens), std::to_string(mine.num_cls_tokens));
-  check("radio.num_registers", from_file.num_registers == mine.num_registers,
-        std::to_string(from_file.num_registers), std::to_string(mine.num_registers));
+  check("radio.num_registers", from_file.num_registers == mine.num_registers, std::to_string(from_file.num_registers),
+        std::to_string(mine.num_registers));
 
   // Every check before any copy, so that a failed load leaves the model as it was.
   const std::map<std::string, torch::Tensor> expected = RadioStateDict(model);
   for (const auto& [key, target] : expected) {
     const auto it = file.find(key);
     if (it == file.end()) {
-      throw std::runtime_error(where + "missing key '" + key + "' (expected shape " +
-                               Shape(target) + ", found none)");
+      throw std::runtime_error(where + "missing key '" + key + "' (expected shape " + Shape(target) + ", found none)");
     }
     const torch::Tensor& source = it->second;
     if (source.sizes() != target.sizes()) {
-      throw std::runtime_error(where + "key '" + key + "': expected shape " + Shape(target) +
-                               ", found " + Shape(source));
+      throw std::runtime_error(where + "key '" + key + "': expected shape " + Shape(target) + ", found " +
+                               Shape(source));
     }
     if (target.is_floating_point() != source.is_floating_point() || source.scalar_type() == torch::kBool) {
       throw std::runtime_error(where + "key '" + key + "' (shape " + Shape(source) + "): expected " +
-                               (target.is_floating_point() ? "a floating" : "an integer") +
-                               " dtype, found " + SafetensorsDtypeName(source.scalar_type()));
+                               (target.is_floating_point() ? "a floating" : "an integer") + " dtype, found " +
+                               SafetensorsDtypeName(source.scalar_type()));
     }
   }
   for (const auto& [key, source] : file) {
@@ -426,8 +410,8 @@ void LoadRadioWeights(RadioVit& model, const std::string& safetensors_path) {
   const torch::Tensor idxs = file.at("summary_idxs").to(torch::kInt64);
   const std::vector<int64_t> values(idxs.data_ptr<int64_t>(), idxs.data_ptr<int64_t>() + idxs.numel());
   if (values != mine.summary_idxs) {
-    throw std::runtime_error(where + "key 'summary_idxs': expected values [" + Join(mine.summary_idxs) +
-                             "], found [" + Join(values) + "] (build the model from ReadRadioOptions(path))");
+    throw std::runtime_error(where + "key 'summary_idxs': expected values [" + Join(mine.summary_idxs) + "], found [" +
+                             Join(values) + "] (build the model from ReadRadioOptions(path))");
   }
 
   torch::NoGradGuard no_grad;

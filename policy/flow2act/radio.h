@@ -40,9 +40,9 @@ struct RadioOptions {
   int64_t depth = 12;
   int64_t heads = 12;
   int64_t mlp_ratio = 4;
-  int64_t num_cls_tokens = 4;  // CLS tokens in the checkpoint (one per teacher)
-  int64_t num_registers = 4;   // register tokens after them (dropped from every output)
-  int64_t max_grid = 128;      // the CPE grid stored in the checkpoint: 2048 / patch_size
+  int64_t num_cls_tokens = 4;                     // CLS tokens in the checkpoint (one per teacher)
+  int64_t num_registers = 4;                      // register tokens after them (dropped from every output)
+  int64_t max_grid = 128;                         // the CPE grid stored in the checkpoint: 2048 / patch_size
   std::vector<int64_t> summary_idxs = {0, 1, 2};  // CLS tokens forming the summary, in order
   bool final_norm = false;                        // a LayerNorm after the last block
   double layer_norm_eps = 1e-6;
@@ -167,9 +167,9 @@ class RadioVitImpl : public torch::nn::Module {
   radio_detail::InputConditioner input_conditioner{nullptr};
   radio_detail::PatchGenerator patch_generator{nullptr};
   torch::nn::ModuleList blocks{nullptr};
-  torch::nn::LayerNorm norm{nullptr};  // null unless options.final_norm
+  torch::nn::LayerNorm norm{nullptr};                           // null unless options.final_norm
   radio_detail::FeatureNormalizer feature_normalizer{nullptr};  // null unless options.feature_normalizer
-  torch::Tensor summary_idxs;          // buffer, int64 [summary_idxs.size()]
+  torch::Tensor summary_idxs;                                   // buffer, int64 [summary_idxs.size()]
 
  private:
   void CheckImages(const torch::Tensor& images) const;

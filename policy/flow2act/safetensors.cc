@@ -41,12 +41,18 @@ struct Json {
 
 const char* TypeName(Json::Type type) {
   switch (type) {
-    case Json::Type::kNull: return "null";
-    case Json::Type::kBool: return "a boolean";
-    case Json::Type::kNumber: return "a number";
-    case Json::Type::kString: return "a string";
-    case Json::Type::kArray: return "an array";
-    case Json::Type::kObject: return "an object";
+    case Json::Type::kNull:
+      return "null";
+    case Json::Type::kBool:
+      return "a boolean";
+    case Json::Type::kNumber:
+      return "a number";
+    case Json::Type::kString:
+      return "a string";
+    case Json::Type::kArray:
+      return "an array";
+    case Json::Type::kObject:
+      return "an object";
   }
   return "?";
 }
@@ -69,8 +75,7 @@ class JsonParser {
   }
 
   void SkipSpace() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n' ||
-                                s_[pos_] == '\r')) {
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n' || s_[pos_] == '\r')) {
       ++pos_;
     }
   }
@@ -232,14 +237,30 @@ class JsonParser {
       if (pos_ >= s_.size()) Fail("unterminated string");
       const char e = s_[pos_++];
       switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
+        case '"':
+          out += '"';
+          break;
+        case '\\':
+          out += '\\';
+          break;
+        case '/':
+          out += '/';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 't':
+          out += '\t';
+          break;
         case 'u': {
           unsigned cp = ParseHex4();
           if (cp >= 0xD800 && cp <= 0xDBFF) {
@@ -254,7 +275,8 @@ class JsonParser {
           AppendUtf8(out, cp);
           break;
         }
-        default: Fail(std::string("bad escape '\\") + e + "'");
+        default:
+          Fail(std::string("bad escape '\\") + e + "'");
       }
     }
   }
@@ -291,16 +313,15 @@ struct DtypeInfo {
 };
 
 constexpr DtypeInfo kDtypes[] = {
-    {"F64", torch::kFloat64, 8}, {"F32", torch::kFloat32, 4}, {"F16", torch::kFloat16, 2},
-    {"BF16", torch::kBFloat16, 2}, {"I64", torch::kInt64, 8}, {"I32", torch::kInt32, 4},
-    {"I16", torch::kInt16, 2},   {"I8", torch::kInt8, 1},     {"U8", torch::kUInt8, 1},
+    {"F64", torch::kFloat64, 8},   {"F32", torch::kFloat32, 4}, {"F16", torch::kFloat16, 2},
+    {"BF16", torch::kBFloat16, 2}, {"I64", torch::kInt64, 8},   {"I32", torch::kInt32, 4},
+    {"I16", torch::kInt16, 2},     {"I8", torch::kInt8, 1},     {"U8", torch::kUInt8, 1},
     {"BOOL", torch::kBool, 1},
 };
 
 // Names the format defines that libtorch 1.13 has no tensor type for.
-constexpr const char* kUnsupportedDtypes[] = {"U16", "U32", "U64", "F8_E4M3", "F8_E5M2",
-                                              "F8_E8M0", "F6_E2M3", "F6_E3M2", "F4",
-                                              "C64", "C128"};
+constexpr const char* kUnsupportedDtypes[] = {"U16",     "U32",     "U64", "F8_E4M3", "F8_E5M2", "F8_E8M0",
+                                              "F6_E2M3", "F6_E3M2", "F4",  "C64",     "C128"};
 
 const DtypeInfo* FindDtype(const std::string& name) {
   for (const auto& info : kDtypes) {
@@ -345,8 +366,7 @@ uint64_t ParseUint(const Json& value, const std::string& path, const std::string
   return out;
 }
 
-std::vector<char> ReadBytes(std::ifstream& in, uint64_t offset, uint64_t count,
-                            const std::string& path) {
+std::vector<char> ReadBytes(std::ifstream& in, uint64_t offset, uint64_t count, const std::string& path) {
   std::vector<char> bytes(count);
   in.seekg(static_cast<std::streamoff>(offset));
   in.read(bytes.data(), static_cast<std::streamsize>(count));
@@ -360,15 +380,14 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
   if (end < 0) FileError(path, "cannot determine the file size");
   const auto file_size = static_cast<uint64_t>(end);
   if (file_size < 8) {
-    FileError(path, "truncated: " + std::to_string(file_size) +
-                        " bytes, too short for the 8-byte header length");
+    FileError(path, "truncated: " + std::to_string(file_size) + " bytes, too short for the 8-byte header length");
   }
   const std::vector<char> length_bytes = ReadBytes(in, 0, 8, path);
   uint64_t header_size = 0;
   std::memcpy(&header_size, length_bytes.data(), 8);
   if (header_size > file_size - 8) {
-    FileError(path, "truncated: the header length field says " + std::to_string(header_size) +
-                        " bytes but only " + std::to_string(file_size - 8) + " follow it");
+    FileError(path, "truncated: the header length field says " + std::to_string(header_size) + " bytes but only " +
+                        std::to_string(file_size - 8) + " follow it");
   }
   if (header_size > kMaxHeaderBytes) {
     FileError(path, "header length " + std::to_string(header_size) + " exceeds the format's " +
@@ -394,13 +413,11 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
   for (const auto& [name, value] : root.members) {
     if (name == "__metadata__") {
       if (value.type != Json::Type::kObject) {
-        FileError(path, std::string("\"__metadata__\" must be an object, found ") +
-                            TypeName(value.type));
+        FileError(path, std::string("\"__metadata__\" must be an object, found ") + TypeName(value.type));
       }
       for (const auto& [key, item] : value.members) {
         if (item.type != Json::Type::kString) {
-          FileError(path, "metadata \"" + key + "\" must be a string, found " +
-                              TypeName(item.type));
+          FileError(path, "metadata \"" + key + "\" must be a string, found " + TypeName(item.type));
         }
         header.metadata[key] = item.text;
       }
@@ -426,7 +443,9 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
     }
     if (!dtype || !shape || !offsets) {
       FileError(path, where + " lacks " +
-                          std::string(!dtype ? "\"dtype\"" : !shape ? "\"shape\"" : "\"data_offsets\""));
+                          std::string(!dtype   ? "\"dtype\""
+                                      : !shape ? "\"shape\""
+                                               : "\"data_offsets\""));
     }
     SafetensorsEntry entry;
     if (dtype->type != Json::Type::kString) {
@@ -437,9 +456,10 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
     if (!info) {
       const bool known = std::any_of(std::begin(kUnsupportedDtypes), std::end(kUnsupportedDtypes),
                                      [&](const char* n) { return entry.dtype == n; });
-      FileError(path, where + ": " + (known ? "dtype '" + entry.dtype + "' is not supported"
-                                            : "unknown dtype '" + entry.dtype + "'") +
-                          " (supported: " + SupportedList() + ")");
+      FileError(path,
+                where + ": " +
+                    (known ? "dtype '" + entry.dtype + "' is not supported" : "unknown dtype '" + entry.dtype + "'") +
+                    " (supported: " + SupportedList() + ")");
     }
     if (shape->type != Json::Type::kArray) {
       FileError(path, where + ": \"shape\" must be an array, found " + TypeName(shape->type));
@@ -448,8 +468,7 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
     uint64_t numel = 1;
     constexpr uint64_t kLimit = uint64_t{1} << 62;
     for (size_t i = 0; i < shape->items.size(); ++i) {
-      const uint64_t d = ParseUint(shape->items[i], path,
-                                   where + ": shape entry " + std::to_string(i));
+      const uint64_t d = ParseUint(shape->items[i], path, where + ": shape entry " + std::to_string(i));
       if (d > kLimit || (d != 0 && numel > kLimit / d)) {
         FileError(path, where + ": shape is too large");
       }
@@ -461,17 +480,15 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
     }
     entry.begin = ParseUint(offsets->items[0], path, where + ": data_offsets[0]");
     entry.end = ParseUint(offsets->items[1], path, where + ": data_offsets[1]");
-    const std::string span =
-        "data_offsets [" + std::to_string(entry.begin) + ", " + std::to_string(entry.end) + "]";
+    const std::string span = "data_offsets [" + std::to_string(entry.begin) + ", " + std::to_string(entry.end) + "]";
     if (entry.begin > entry.end || entry.end > header.data_size) {
-      FileError(path, where + ": " + span + " lie outside the data section of " +
-                          std::to_string(header.data_size) + " bytes" +
-                          (entry.end > header.data_size ? " (file truncated?)" : ""));
+      FileError(path, where + ": " + span + " lie outside the data section of " + std::to_string(header.data_size) +
+                          " bytes" + (entry.end > header.data_size ? " (file truncated?)" : ""));
     }
     if (numel > kLimit / info->size || entry.end - entry.begin != numel * info->size) {
-      FileError(path, where + ": " + span + " hold " + std::to_string(entry.end - entry.begin) +
-                          " bytes but shape " + ShapeString(entry.shape) + " x " + entry.dtype +
-                          " needs " + std::to_string(numel * info->size));
+      FileError(path, where + ": " + span + " hold " + std::to_string(entry.end - entry.begin) + " bytes but shape " +
+                          ShapeString(entry.shape) + " x " + entry.dtype + " needs " +
+                          std::to_string(numel * info->size));
     }
     header.tensors.emplace(name, std::move(entry));
   }
@@ -499,8 +516,8 @@ SafetensorsHeader ParseHeader(std::ifstream& in, const std::string& path) {
     previous = name;
   }
   if (cursor != header.data_size) {
-    FileError(path, "data bytes [" + std::to_string(cursor) + ", " +
-                        std::to_string(header.data_size) + ") after the last tensor belong to no tensor");
+    FileError(path, "data bytes [" + std::to_string(cursor) + ", " + std::to_string(header.data_size) +
+                        ") after the last tensor belong to no tensor");
   }
   return header;
 }
@@ -517,8 +534,7 @@ std::string SafetensorsDtypeName(torch::ScalarType type) {
   for (const auto& info : kDtypes) {
     if (info.type == type) return info.name;
   }
-  throw std::invalid_argument(std::string("safetensors has no dtype for torch ") +
-                              c10::toString(type));
+  throw std::invalid_argument(std::string("safetensors has no dtype for torch ") + c10::toString(type));
 }
 
 SafetensorsHeader ReadSafetensorsHeader(const std::string& path) {
@@ -544,8 +560,8 @@ std::map<std::string, torch::Tensor> ReadSafetensors(const std::string& path,
       const auto* bytes = static_cast<const uint8_t*>(tensor.data_ptr());
       for (uint64_t i = 0; i < count; ++i) {
         if (bytes[i] > 1) {
-          FileError(path, "tensor '" + name + "': BOOL element " + std::to_string(i) +
-                              " has byte value " + std::to_string(bytes[i]) + " (must be 0 or 1)");
+          FileError(path, "tensor '" + name + "': BOOL element " + std::to_string(i) + " has byte value " +
+                              std::to_string(bytes[i]) + " (must be 0 or 1)");
         }
       }
     }
@@ -576,12 +592,10 @@ void WriteSafetensors(const std::string& path, const std::map<std::string, torch
   uint64_t offset = 0;
   for (const auto& [name, tensor] : tensors) {
     if (name == "__metadata__") {
-      throw std::invalid_argument("WriteSafetensors('" + path +
-                                  "'): a tensor cannot be named \"__metadata__\"");
+      throw std::invalid_argument("WriteSafetensors('" + path + "'): a tensor cannot be named \"__metadata__\"");
     }
     if (!tensor.defined()) {
-      throw std::invalid_argument("WriteSafetensors('" + path + "'): tensor '" + name +
-                                  "' is undefined");
+      throw std::invalid_argument("WriteSafetensors('" + path + "'): tensor '" + name + "' is undefined");
     }
     const std::string dtype = SafetensorsDtypeName(tensor.scalar_type());
     torch::Tensor copy = tensor.detach().to(torch::kCPU).contiguous();
@@ -593,8 +607,7 @@ void WriteSafetensors(const std::string& path, const std::map<std::string, torch
       if (i) header += ',';
       header += std::to_string(copy.size(i));
     }
-    header += "],\"data_offsets\":[" + std::to_string(offset) + "," +
-              std::to_string(offset + bytes) + "]}";
+    header += "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(offset + bytes) + "]}";
     offset += bytes;
     data.emplace_back(&name, std::move(copy));
   }
@@ -606,8 +619,7 @@ void WriteSafetensors(const std::string& path, const std::map<std::string, torch
   const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) FileError(path, "cannot create temporary file '" + temp.string() + "': " +
-                                  std::strerror(errno));
+    if (!out) FileError(path, "cannot create temporary file '" + temp.string() + "': " + std::strerror(errno));
     const uint64_t header_size = header.size();
     char length[8];
     std::memcpy(length, &header_size, 8);

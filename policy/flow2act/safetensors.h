@@ -43,8 +43,8 @@ struct SafetensorsHeader {
 // Throws std::runtime_error naming the file and what is wrong: cannot open, truncated, header not
 // JSON or not of the format, unknown or unsupported dtype, offsets outside the data, byte count !=
 // shape x dtype size, overlapping tensors or bytes owned by no tensor, a BOOL byte other than 0/1.
-std::map<std::string, torch::Tensor> ReadSafetensors(
-    const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
+std::map<std::string, torch::Tensor> ReadSafetensors(const std::string& path,
+                                                     std::map<std::string, std::string>* metadata = nullptr);
 
 // Reads and validates only the header (cheap: no tensor data is read). Same errors as above.
 SafetensorsHeader ReadSafetensorsHeader(const std::string& path);

@@ -16,8 +16,8 @@ std::string Shape(const torch::Tensor& t) {
 
 [[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
 
-void CheckScanInputs(const char* who, const torch::Tensor& x, const torch::Tensor& dt,
-                     const torch::Tensor& A, const torch::Tensor& B, const torch::Tensor& C) {
+void CheckScanInputs(const char* who, const torch::Tensor& x, const torch::Tensor& dt, const torch::Tensor& A,
+                     const torch::Tensor& B, const torch::Tensor& C) {
   const std::string name(who);
   if (x.dim() != 4) Fail(name + ": x must be [Bt,L,H,P], got " + Shape(x));
   const int64_t bt = x.size(0), l = x.size(1), h = x.size(2);
@@ -50,28 +50,23 @@ torch::Tensor Segsum(const torch::Tensor& a) {
   return sums.masked_fill(on_or_below.logical_not(), -std::numeric_limits<double>::infinity());
 }
 
-void CheckFusionInputs(const torch::Tensor& tokens, const torch::Tensor& positions,
-                       const torch::Tensor& has_position, int64_t d_model) {
+void CheckFusionInputs(const torch::Tensor& tokens, const torch::Tensor& positions, const torch::Tensor& has_position,
+                       int64_t d_model) {
   if (tokens.dim() != 3 || tokens.size(2) != d_model) {
-    Fail("TokenFusion: tokens must be [Bt,L," + std::to_string(d_model) + "], got " +
-         Shape(tokens));
+    Fail("TokenFusion: tokens must be [Bt,L," + std::to_string(d_model) + "], got " + Shape(tokens));
   }
   const int64_t bt = tokens.size(0), l = tokens.size(1);
-  if (positions.dim() != 3 || positions.size(0) != bt || positions.size(1) != l ||
-      positions.size(2) != 3) {
-    Fail("TokenFusion: positions must be [Bt,L,3], got " + Shape(positions) + " for tokens " +
-         Shape(tokens));
+  if (positions.dim() != 3 || positions.size(0) != bt || positions.size(1) != l || positions.size(2) != 3) {
+    Fail("TokenFusion: positions must be [Bt,L,3], got " + Shape(positions) + " for tokens " + Shape(tokens));
   }
   if (has_position.dim() != 2 || has_position.size(0) != bt || has_position.size(1) != l) {
-    Fail("TokenFusion: has_position must be [Bt,L], got " + Shape(has_position) +
-         " for tokens " + Shape(tokens));
+    Fail("TokenFusion: has_position must be [Bt,L], got " + Shape(has_position) + " for tokens " + Shape(tokens));
   }
 }
 
 void Positive(const char* field, int64_t value) {
   if (value <= 0) {
-    Fail(std::string("FusionOptions: ") + field + " must be positive, got " +
-         std::to_string(value));
+    Fail(std::string("FusionOptions: ") + field + " must be positive, got " + std::to_string(value));
   }
 }
 
@@ -118,19 +113,18 @@ torch::Tensor SsdScanNaive(const torch::Tensor& x, const torch::Tensor& dt, cons
   std::vector<torch::Tensor> ys;
   ys.reserve(static_cast<size_t>(l));
   for (int64_t t = 0; t < l; ++t) {
-    const torch::Tensor dt_t = dt.select(1, t);                               // [Bt,H]
+    const torch::Tensor dt_t = dt.select(1, t);                                    // [Bt,H]
     const torch::Tensor decay = torch::exp(dt_t * A).unsqueeze(-1).unsqueeze(-1);  // [Bt,H,1,1]
-    const torch::Tensor input = (dt_t.unsqueeze(-1) * x.select(1, t)).unsqueeze(-1) *
-                                B.select(1, t).unsqueeze(1).unsqueeze(1);    // [Bt,H,P,N]
+    const torch::Tensor input =
+        (dt_t.unsqueeze(-1) * x.select(1, t)).unsqueeze(-1) * B.select(1, t).unsqueeze(1).unsqueeze(1);  // [Bt,H,P,N]
     state = decay * state + input;
     ys.push_back((state * C.select(1, t).unsqueeze(1).unsqueeze(1)).sum(-1));  // [Bt,H,P]
   }
   return torch::stack(ys, 1);
 }
 
-torch::Tensor SsdScanChunked(const torch::Tensor& x_in, const torch::Tensor& dt_in,
-                             const torch::Tensor& A, const torch::Tensor& B_in,
-                             const torch::Tensor& C_in, int64_t chunk) {
+torch::Tensor SsdScanChunked(const torch::Tensor& x_in, const torch::Tensor& dt_in, const torch::Tensor& A,
+                             const torch::Tensor& B_in, const torch::Tensor& C_in, int64_t chunk) {
   CheckScanInputs("SsdScanChunked", x_in, dt_in, A, B_in, C_in);
   if (chunk <= 0) Fail("SsdScanChunked: chunk must be positive, got " + std::to_string(chunk));
   const int64_t bt = x_in.size(0), l = x_in.size(1), h = x_in.size(2), p = x_in.size(3);
@@ -145,35 +139,31 @@ torch::Tensor SsdScanChunked(const torch::Tensor& x_in, const torch::Tensor& dt_
     C = torch::constant_pad_nd(C, {0, 0, 0, pad});
   }
   // Discretised input dt * x and log-decay dt * A, split into chunks.
-  const torch::Tensor xs = (x * dt.unsqueeze(-1)).reshape({bt, chunks, chunk, h, p});  // b c l h p
+  const torch::Tensor xs = (x * dt.unsqueeze(-1)).reshape({bt, chunks, chunk, h, p});      // b c l h p
   const torch::Tensor a = (dt * A).reshape({bt, chunks, chunk, h}).permute({0, 3, 1, 2});  // b h c l
   const torch::Tensor bc = B.reshape({bt, chunks, chunk, n});
   const torch::Tensor cc = C.reshape({bt, chunks, chunk, n});
   const torch::Tensor a_cumsum = a.cumsum(-1);  // b h c l
 
   // 1. Diagonal blocks: the within-chunk output, y_l = sum_{s<=l} C_l.B_s exp(a_{s+1..l}) xs_s.
-  const torch::Tensor decay_within = torch::exp(Segsum(a));                  // b h c l s
-  const torch::Tensor cb = torch::einsum("bcln,bcsn->bcls", {cc, bc});        // b c l s
-  const torch::Tensor y_diag =
-      torch::einsum("bhcls,bcshp->bclhp", {cb.unsqueeze(1) * decay_within, xs});
+  const torch::Tensor decay_within = torch::exp(Segsum(a));             // b h c l s
+  const torch::Tensor cb = torch::einsum("bcln,bcsn->bcls", {cc, bc});  // b c l s
+  const torch::Tensor y_diag = torch::einsum("bhcls,bcshp->bclhp", {cb.unsqueeze(1) * decay_within, xs});
 
   // 2. Each chunk's end state from its own inputs (zero initial state).
-  const torch::Tensor decay_to_end =
-      torch::exp(a_cumsum.narrow(-1, chunk - 1, 1) - a_cumsum);             // b h c l
-  const torch::Tensor states = torch::einsum(
-      "bcln,bclhp->bchpn", {bc, xs * decay_to_end.permute({0, 2, 3, 1}).unsqueeze(-1)});
+  const torch::Tensor decay_to_end = torch::exp(a_cumsum.narrow(-1, chunk - 1, 1) - a_cumsum);  // b h c l
+  const torch::Tensor states =
+      torch::einsum("bcln,bclhp->bchpn", {bc, xs * decay_to_end.permute({0, 2, 3, 1}).unsqueeze(-1)});
 
   // 3. Inter-chunk recurrence: the state entering chunk c, from all earlier chunks' end states.
-  const torch::Tensor with_initial =
-      torch::cat({torch::zeros_like(states.narrow(1, 0, 1)), states}, 1);  // b c+1 h p n
-  const torch::Tensor chunk_decay = torch::exp(
-      Segsum(torch::constant_pad_nd(a_cumsum.select(-1, chunk - 1), {1, 0})));  // b h c+1 c+1
-  const torch::Tensor entering =
-      torch::einsum("bhzc,bchpn->bzhpn", {chunk_decay, with_initial}).narrow(1, 0, chunks);
+  const torch::Tensor with_initial = torch::cat({torch::zeros_like(states.narrow(1, 0, 1)), states}, 1);  // b c+1 h p n
+  const torch::Tensor chunk_decay =
+      torch::exp(Segsum(torch::constant_pad_nd(a_cumsum.select(-1, chunk - 1), {1, 0})));  // b h c+1 c+1
+  const torch::Tensor entering = torch::einsum("bhzc,bchpn->bzhpn", {chunk_decay, with_initial}).narrow(1, 0, chunks);
 
   // 4. State to output: the entering state decayed to position l within its chunk, read by C_l.
-  const torch::Tensor y_off = torch::einsum("bcln,bchpn->bclhp", {cc, entering}) *
-                              torch::exp(a_cumsum).permute({0, 2, 3, 1}).unsqueeze(-1);
+  const torch::Tensor y_off =
+      torch::einsum("bcln,bchpn->bclhp", {cc, entering}) * torch::exp(a_cumsum).permute({0, 2, 3, 1}).unsqueeze(-1);
 
   return (y_diag + y_off).reshape({bt, chunks * chunk, h, p}).narrow(1, 0, l);
 }
@@ -190,9 +180,7 @@ void ValidateFusionOptions(const FusionOptions& o) {
 
 // ---------------------------------------------------------------------------------------------
 
-RmsNorm::RmsNorm(int64_t dim, double eps) : eps_(eps) {
-  weight_ = register_parameter("weight", torch::ones({dim}));
-}
+RmsNorm::RmsNorm(int64_t dim, double eps) : eps_(eps) { weight_ = register_parameter("weight", torch::ones({dim})); }
 
 torch::Tensor RmsNorm::forward(const torch::Tensor& x) {
   return x * torch::rsqrt(x.pow(2).mean(-1, /*keepdim=*/true) + eps_) * weight_;
@@ -204,9 +192,8 @@ SpatialEncoding::SpatialEncoding(int64_t out_dim, int64_t octaves) : octaves_(oc
 
 torch::Tensor SpatialEncoding::forward(const torch::Tensor& positions) {
   if (octaves_ == 0) return proj_->forward(positions);
-  const torch::Tensor freqs =
-      kPi * torch::pow(2.0, torch::arange(octaves_, positions.options()));  // [K]
-  const torch::Tensor angles = (positions.unsqueeze(-1) * freqs).flatten(-2);  // [..., 3K]
+  const torch::Tensor freqs = kPi * torch::pow(2.0, torch::arange(octaves_, positions.options()));  // [K]
+  const torch::Tensor angles = (positions.unsqueeze(-1) * freqs).flatten(-2);                       // [..., 3K]
   return proj_->forward(torch::cat({positions, torch::sin(angles), torch::cos(angles)}, -1));
 }
 
@@ -225,23 +212,19 @@ Mamba2Block::Mamba2Block(const FusionOptions& o)
   const int64_t conv_dim = d_inner_ + 2 * d_state_;
   norm_ = register_module("norm", std::make_shared<RmsNorm>(d_model_));
   in_proj_ = register_module(
-      "in_proj", torch::nn::Linear(torch::nn::LinearOptions(d_model_, 2 * d_inner_ +
-                                                                          2 * d_state_ + heads_)
-                                       .bias(false)));
-  conv_ = register_module("conv", torch::nn::Conv1d(torch::nn::Conv1dOptions(conv_dim, conv_dim,
-                                                                            d_conv_)
-                                                        .groups(conv_dim)
-                                                        .padding(d_conv_ - 1)
-                                                        .bias(true)));
+      "in_proj",
+      torch::nn::Linear(torch::nn::LinearOptions(d_model_, 2 * d_inner_ + 2 * d_state_ + heads_).bias(false)));
+  conv_ = register_module(
+      "conv",
+      torch::nn::Conv1d(
+          torch::nn::Conv1dOptions(conv_dim, conv_dim, d_conv_).groups(conv_dim).padding(d_conv_ - 1).bias(true)));
   {
     torch::NoGradGuard no_grad;
     // dt ~ log-uniform in [1e-3, 1e-1] (floored at 1e-4 as Mamba-2 does); the bias is its inverse
     // softplus, so softplus(0 + dt_bias) starts at that dt.
     const double dt_min = 1e-3, dt_max = 1e-1;
     torch::Tensor dt =
-        torch::exp(torch::rand({heads_}) * (std::log(dt_max) - std::log(dt_min)) +
-                   std::log(dt_min))
-            .clamp_min(1e-4);
+        torch::exp(torch::rand({heads_}) * (std::log(dt_max) - std::log(dt_min)) + std::log(dt_min)).clamp_min(1e-4);
     dt_bias_ = register_parameter("dt_bias", dt + torch::log(-torch::expm1(-dt)));
     // A = -exp(A_log), A ~ uniform(1, 16) per head.
     A_log_ = register_parameter("A_log", torch::log(torch::empty({heads_}).uniform_(1.0, 16.0)));
@@ -255,8 +238,7 @@ Mamba2Block::Mamba2Block(const FusionOptions& o)
     lambda_ = register_parameter("lambda", torch::full({1}, 0.1));
   }
   gate_norm_ = register_module("gate_norm", std::make_shared<RmsNorm>(d_inner_));
-  out_proj_ = register_module(
-      "out_proj", torch::nn::Linear(torch::nn::LinearOptions(d_inner_, d_model_).bias(false)));
+  out_proj_ = register_module("out_proj", torch::nn::Linear(torch::nn::LinearOptions(d_inner_, d_model_).bias(false)));
   {
     // Mamba's rescale_prenorm_residual: residual-branch output weights / sqrt(layers) so the
     // residual stream's variance does not grow with depth.
@@ -277,7 +259,7 @@ torch::Tensor Mamba2Block::forward(const torch::Tensor& tokens, const torch::Ten
   // sees inputs t-d_conv+1..t only. Same result as Conv1d with padding d_conv-1 cut to the first L
   // outputs, but libtorch 1.13's grouped Conv1d takes a slow path on CPU (10 ms vs <1 ms here).
   const torch::Tensor padded = torch::constant_pad_nd(xbc_raw, {0, 0, d_conv_ - 1, 0});  // [Bt,L+k-1,Cd]
-  const torch::Tensor w = conv_->weight.squeeze(1);                                     // [Cd, k]
+  const torch::Tensor w = conv_->weight.squeeze(1);                                      // [Cd, k]
   torch::Tensor conv_out = conv_->bias;
   for (int64_t k = 0; k < d_conv_; ++k) conv_out = conv_out + padded.narrow(1, k, l) * w.select(1, k);
   const torch::Tensor xbc = torch::silu(conv_out);
@@ -293,10 +275,9 @@ torch::Tensor Mamba2Block::forward(const torch::Tensor& tokens, const torch::Ten
   }
 
   const torch::Tensor dt = torch::softplus(dt_raw + dt_bias_);  // [Bt,L,H]
-  const torch::Tensor A = -torch::exp(A_log_);                   // [H]
+  const torch::Tensor A = -torch::exp(A_log_);                  // [H]
   const torch::Tensor xh = x.reshape({bt, l, heads_, headdim_});
-  const torch::Tensor scan =
-      naive_scan_ ? SsdScanNaive(xh, dt, A, B, C) : SsdScanChunked(xh, dt, A, B, C, chunk_);
+  const torch::Tensor scan = naive_scan_ ? SsdScanNaive(xh, dt, A, B, C) : SsdScanChunked(xh, dt, A, B, C, chunk_);
   const torch::Tensor y = (scan + D_.unsqueeze(-1) * xh).reshape({bt, l, d_inner_});
 
   // Eq. 10: gated RMSNorm, then back to the model width; pre-norm residual.
@@ -308,8 +289,7 @@ torch::Tensor Mamba2Block::forward(const torch::Tensor& tokens, const torch::Ten
 SsdFusion::SsdFusion(const FusionOptions& o) : d_model_(o.d_model) {
   ValidateSsd(o);
   for (int64_t i = 0; i < o.layers; ++i) {
-    blocks_.push_back(
-        register_module("block" + std::to_string(i), std::make_shared<Mamba2Block>(o)));
+    blocks_.push_back(register_module("block" + std::to_string(i), std::make_shared<Mamba2Block>(o)));
   }
   final_norm_ = register_module("final_norm", std::make_shared<RmsNorm>(d_model_));
 }

@@ -89,8 +89,7 @@ class SpatialEncoding : public torch::nn::Module {
 class Mamba2Block : public torch::nn::Module {
  public:
   explicit Mamba2Block(const FusionOptions& options);
-  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& positions,
-                        const torch::Tensor& has_position);
+  torch::Tensor forward(const torch::Tensor& tokens, const torch::Tensor& positions, const torch::Tensor& has_position);
   void set_naive_scan(bool naive) { naive_scan_ = naive; }
 
  private:
@@ -129,8 +128,8 @@ class SsdFusion : public TokenFusion {
   std::shared_ptr<RmsNorm> final_norm_;
 };
 
-// "w/o SSD": tokens + lambda * Phi(p) * has_position once (skipped when spatial_injection = false), then `layers` pre-norm transformer
-// encoder layers (RMSNorm, full bidirectional multi-head self-attention, RMSNorm, GELU MLP), then
+// "w/o SSD": tokens + lambda * Phi(p) * has_position once (skipped when spatial_injection = false), then `layers`
+// pre-norm transformer encoder layers (RMSNorm, full bidirectional multi-head self-attention, RMSNorm, GELU MLP), then
 // RMSNorm. The norms are RMSNorm as in the SSD stack so the ablation changes only the mixer.
 class AttentionFusion : public TokenFusion {
  public:

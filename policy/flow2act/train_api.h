@@ -12,9 +12,9 @@ struct TrainRequest {
   std::string demos_dir;
   std::string config_path;
   std::string out_dir;
-  int max_demos = -1;   // per task; -1: all
-  int64_t steps = -1;   // -1: the config's
-  int64_t seed = -1;    // -1: the config's
+  int max_demos = -1;  // per task; -1: all
+  int64_t steps = -1;  // -1: the config's
+  int64_t seed = -1;   // -1: the config's
   bool resume = false;
   bool progress = true;
 };

@@ -145,7 +145,8 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
   const auto open_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 0), batch.open);
   const auto ignore_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 1), batch.ignore_collisions);
   StepLoss out;
-  out.total = flow.loss + config.objective.open_weight * open_bce + config.objective.ignore_collisions_weight * ignore_bce;
+  out.total =
+      flow.loss + config.objective.open_weight * open_bce + config.objective.ignore_collisions_weight * ignore_bce;
   out.flow = flow.loss.item<double>();
   out.flow_error = flow.raw_error.mean().item<double>();
   out.open_bce = open_bce.item<double>();
@@ -166,7 +167,8 @@ std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const 
   };
   const int64_t B = batch.action.size(0);
   const auto noise = torch::randn({B, kActionDim}, generator, torch::kFloat32);
-  const auto actions = config.head == "meanflow" ? SampleMeanFlow(field, noise, nfe) : SampleFlowMatching(field, noise, nfe);
+  const auto actions =
+      config.head == "meanflow" ? SampleMeanFlow(field, noise, nfe) : SampleFlowMatching(field, noise, nfe);
   return {actions, logits};
 }
 
@@ -181,8 +183,7 @@ planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta
   return ActionFromPrediction(actions[0], p[0].item<double>() > 0.5, p[1].item<double>() > 0.5, meta.workspace);
 }
 
-Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions,
-                      int64_t total_steps) {
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions, int64_t total_steps) {
   Checkpoint meta;
   meta.config = config;
   meta.vocab = Vocabulary::FromInstructions(instructions);
@@ -193,7 +194,8 @@ Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::strin
 
 Checkpoint NewRunMeta(const Flow2ActConfig& config, const DemoSet& demos, int64_t total_steps) {
   std::vector<std::string> instructions;
-  for (const RawSample& s : demos.samples) instructions.insert(instructions.end(), s.instructions.begin(), s.instructions.end());
+  for (const RawSample& s : demos.samples)
+    instructions.insert(instructions.end(), s.instructions.begin(), s.instructions.end());
   Checkpoint meta = NewRunMeta(config, instructions, total_steps);
   for (const std::string& t : demos.tasks) meta.tasks += (meta.tasks.empty() ? "" : ",") + t;
   return meta;
@@ -342,11 +344,13 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       interval_samples = 0;
       char row[256];
       std::snprintf(row, sizeof(row), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%d,%.1f", static_cast<long long>(meta.step),
-                    last_loss, loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce, lr, drs_active ? 1 : 0, rate);
+                    last_loss, loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce, lr, drs_active ? 1 : 0,
+                    rate);
       csv << row << "\n" << std::flush;
       if (options.progress) {
         const double elapsed = std::chrono::duration<double>(now - start).count();
-        const double eta = elapsed / static_cast<double>(meta.step - first_step) * static_cast<double>(total - meta.step);
+        const double eta =
+            elapsed / static_cast<double>(meta.step - first_step) * static_cast<double>(total - meta.step);
         std::fprintf(stderr,
                      "step %lld/%lld  loss %.4f  flow err %.4f  open %.3f  ign %.3f  lr %.2e  %s  %.1f samples/s  "
                      "ETA %.0f s\n",
@@ -376,7 +380,7 @@ TrainReport RunTraining(const TrainRequest& request) {
   const auto start = std::chrono::steady_clock::now();
   Flow2ActConfig config = LoadConfig(request.config_path);
   if (request.seed >= 0) config.train.seed = static_cast<uint64_t>(request.seed);
-  torch::set_num_threads(1);  // platform.md: one torch thread on 2 cores
+  torch::set_num_threads(1);  // one torch thread on 2 cores: more only slows OpenBLAS down
   const DemoSet demos = LoadDemoSet(request.demos_dir, request.tasks, config.model, request.max_demos);
   fs::create_directories(request.out_dir);
   {

@@ -37,8 +37,8 @@ DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& task
 // The loss of one batch, and how it splits.
 struct StepLoss {
   torch::Tensor total;
-  double flow = 0;          // weighted flow loss
-  double flow_error = 0;    // mean squared error of u before weighting
+  double flow = 0;        // weighted flow loss
+  double flow_error = 0;  // mean squared error of u before weighting
   double open_bce = 0;
   double ignore_bce = 0;
 };
@@ -63,10 +63,10 @@ planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta
 
 struct TrainOptions {
   std::string out_dir;
-  int64_t steps = -1;   // overrides train.steps (the schedule's length)
+  int64_t steps = -1;  // overrides train.steps (the schedule's length)
   bool resume = false;
   int64_t stop_after = -1;  // stop (with a checkpoint) once this many steps are done, as if killed
-  bool progress = true; // a line per log interval on stderr
+  bool progress = true;     // a line per log interval on stderr
 };
 struct TrainSummary {
   int64_t steps = 0;
@@ -79,8 +79,7 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
 
 // A fresh run's checkpoint metadata (step 0): the config, the vocabulary of the instructions, the
 // default workspace and the schedule length; the DemoSet form also names its tasks.
-Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions,
-                      int64_t total_steps);
+Checkpoint NewRunMeta(const Flow2ActConfig& config, const std::vector<std::string>& instructions, int64_t total_steps);
 Checkpoint NewRunMeta(const Flow2ActConfig& config, const DemoSet& demos, int64_t total_steps);
 
 // Seeds for step s (purpose 1: batch sampling/augmentation, 2: noise and times).
