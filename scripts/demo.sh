@@ -4,7 +4,7 @@
 # (policy/configs/flow2act_cpu.json) for 600 steps, evaluates it at 1 network evaluation per action
 # beside the oracle on 10 test episodes each, and prints the table. About six minutes on 2 cores
 # after the build. Each stage is skipped when its output exists (delete out/demo to start over).
-# The experiment at the real CPU scale, with its commands: results/flow2act_cpu/README.md.
+# The experiment at the real CPU scale, with its commands: experiments/flow2act_cpu/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

@@ -1,17 +1,23 @@
 include(GoogleTest)
 
-# mjbench_test(NAME SOURCE LIBS...): one GoogleTest binary per source, registered with ctest.
+# mjbench_test(NAME SOURCE LIBS...): one GoogleTest binary per source, registered with ctest. Its
+# tests are named NAME.Suite.Test, so `ctest -R NAME` (or a part of it: close_jar) runs that
+# binary's tests.
+#
+# Their main (mujoco_warning_check.cc) fails any test during which MuJoCo printed a warning.
+add_library(mjbench_test_main STATIC mujoco_warning_check.cc)
+target_link_libraries(mjbench_test_main PUBLIC mjbench_sim GTest::gtest)
+target_include_directories(mjbench_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 function(mjbench_test name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARGN} mjbench_test_main GTest::gtest)
   target_compile_definitions(${name} PRIVATE MJBENCH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 mjbench_test(sim_scene_test sim_scene_test.cc mjbench_sim)
 mjbench_test(sim_render_test sim_render_test.cc mjbench_sim)
 mjbench_test(planner_test planner_test.cc mjbench_planner)
-# planner tests
 mjbench_test(benchmark_records_test benchmark_records_test.cc mjbench_benchmark)
 mjbench_test(benchmark_protocol_test benchmark_protocol_test.cc mjbench_benchmark)
 mjbench_test(benchmark_runner_test benchmark_runner_test.cc mjbench_benchmark)
@@ -19,22 +25,23 @@ mjbench_test(benchmark_tables_test benchmark_tables_test.cc mjbench_results)
 mjbench_test(benchmark_sweep_test benchmark_sweep_test.cc mjbench_benchmark)
 target_compile_definitions(benchmark_sweep_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
 add_dependencies(benchmark_sweep_test mjbench)
-mjbench_test(task_close_jar_test task_close_jar_test.cc mjbench_tasks)
-mjbench_test(task_meat_off_grill_test task_meat_off_grill_test.cc mjbench_tasks)
-mjbench_test(task_stack_blocks_test task_stack_blocks_test.cc mjbench_tasks)
-mjbench_test(task_push_buttons_test task_push_buttons_test.cc mjbench_tasks)
-mjbench_test(task_slide_block_to_color_target_test task_slide_block_to_color_target_test.cc mjbench_tasks)
-mjbench_test(task_reach_and_drag_test task_reach_and_drag_test.cc mjbench_tasks)
-mjbench_test(task_sweep_to_dustpan_of_size_test task_sweep_to_dustpan_of_size_test.cc mjbench_tasks)
-mjbench_test(task_open_drawer_test task_open_drawer_test.cc mjbench_tasks)
-mjbench_test(task_put_item_in_drawer_test task_put_item_in_drawer_test.cc mjbench_tasks)
-mjbench_test(task_turn_tap_test task_turn_tap_test.cc mjbench_tasks)
+# Per-task tests: every task_<name>_test.cc, without a line here.
+file(GLOB MJBENCH_TASK_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/task_*_test.cc)
+foreach(source ${MJBENCH_TASK_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mjbench_test(${stem} ${source} mjbench_tasks)
+endforeach()
 mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
 mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perturbations_test.cc)
+  mjbench_test(perturbations_test perturbations_test.cc mjbench_perturbations)
+endif()
 
-# Flow2Act (policy/flow2act): one binary per piece, and the model as a whole.
-mjbench_test(flow2act_ssd_test flow2act_ssd_test.cc flow2act_ssd)
-mjbench_test(flow2act_meanflow_test flow2act_meanflow_test.cc flow2act_meanflow)
-mjbench_test(flow2act_radio_test flow2act_radio_test.cc flow2act_radio)
-mjbench_test(flow2act_model_test flow2act_model_test.cc mjbench_flow2act)
-target_compile_definitions(flow2act_model_test PRIVATE MJBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Flow2Act (policy/flow2act): one binary per piece, and the model as a whole (builds with libtorch only).
+if(MJBENCH_WITH_TORCH)
+  mjbench_test(flow2act_ssd_test flow2act_ssd_test.cc flow2act_ssd)
+  mjbench_test(flow2act_meanflow_test flow2act_meanflow_test.cc flow2act_meanflow)
+  mjbench_test(flow2act_radio_test flow2act_radio_test.cc flow2act_radio)
+  mjbench_test(flow2act_model_test flow2act_model_test.cc mjbench_flow2act)
+  target_compile_definitions(flow2act_model_test PRIVATE MJBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -19,7 +19,7 @@
 namespace mjbench::flow2act {
 namespace {
 
-// torch at one thread (platform.md: more oversubscribes the 2-core machines).
+// torch at one thread (more oversubscribes the 2-core machines).
 class OneThreadEnvironment : public ::testing::Environment {
  public:
   void SetUp() override { torch::set_num_threads(1); }
@@ -29,7 +29,8 @@ class OneThreadEnvironment : public ::testing::Environment {
 // A small MLP u(z, r, t | class): input (z, t, t - r, class embedding) as MeanFlow's official code feeds the
 // times, SiLU hidden layers, a LayerNorm after the first (so the JVP crosses a normalisation).
 struct TimeMlpImpl : torch::nn::Module {
-  TimeMlpImpl(int64_t dim, int64_t width, int64_t classes, int64_t embed = 16, int64_t fourier = 0) : fourier_(fourier) {
+  TimeMlpImpl(int64_t dim, int64_t width, int64_t classes, int64_t embed = 16, int64_t fourier = 0)
+      : fourier_(fourier) {
     const int64_t in = dim + 2 + 4 * fourier + (classes > 0 ? embed : 0);
     if (classes > 0) embedding = register_module("embedding", torch::nn::Embedding(classes, embed));
     first = register_module("first", torch::nn::Linear(in, width));
@@ -204,8 +205,7 @@ TEST(MeanFlowJvp, MatchesCentralFiniteDifferencesOfMlp) {
   const auto [value, dudt] = MeanFlowJvp(u, z, times.r, times.t, v);
   torch::NoGradGuard no_grad;
   const double h = 1e-5;
-  const torch::Tensor fd =
-      (u(z + h * v, times.r, times.t + h) - u(z - h * v, times.r, times.t - h)) / (2 * h);
+  const torch::Tensor fd = (u(z + h * v, times.r, times.t + h) - u(z - h * v, times.r, times.t - h)) / (2 * h);
   const double error = RelativeError(dudt, fd);
   std::cout << "JVP vs central differences (h = 1e-5): relative error " << error << "\n";
   EXPECT_LT(error, 1e-7);
@@ -225,17 +225,14 @@ TEST(MeanFlowJvp, ExitsTheDualLevelWhenTheFieldThrows) {
   };
   ExpectInvalid([&] { MeanFlowJvp(wrong_shape, z, time, time, z); }, "returned [2]");
   ExpectNoOpenDualLevel();
-  const VelocityField identity = [](const torch::Tensor& zz, const torch::Tensor&, const torch::Tensor&) {
-    return zz;
-  };
+  const VelocityField identity = [](const torch::Tensor& zz, const torch::Tensor&, const torch::Tensor&) { return zz; };
   const auto [value, dudt] = MeanFlowJvp(identity, z, time, time, z + 1);
   EXPECT_EQ(MaxAbs(dudt - 1), 0.0);
 }
 
 // Reference for the one-pass loss: a plain forward gives u, a separate JVP pass gives du/dt.
 torch::Tensor TwoPassMeanFlowLoss(const VelocityField& u, const torch::Tensor& x, const torch::Tensor& e,
-                                  const torch::Tensor& r, const torch::Tensor& t,
-                                  const FlowObjectiveOptions& options) {
+                                  const torch::Tensor& r, const torch::Tensor& t, const FlowObjectiveOptions& options) {
   const torch::Tensor tb = t.unsqueeze(1), rb = r.unsqueeze(1);
   const torch::Tensor z = (1 - tb) * x + tb * e, v = e - x;
   torch::Tensor dudt;
@@ -279,8 +276,7 @@ TEST(MeanFlowLoss, OnePassParameterGradientsEqualTwoPass) {
     for (size_t i = 0; i < parameters.size(); ++i) {
       worst = std::max(worst, RelativeError(one_grads[i], parameters[i].grad()));
     }
-    std::cout << "one-pass vs two-pass parameter gradients, p = " << p << ": max relative difference " << worst
-              << "\n";
+    std::cout << "one-pass vs two-pass parameter gradients, p = " << p << ": max relative difference " << worst << "\n";
     EXPECT_LT(worst, 1e-10) << "p = " << p;
   }
 }
@@ -442,9 +438,9 @@ class ToyData {
  public:
   ToyData() {
     const float nan = std::nanf("");
-    centers_ = torch::tensor({-1.0f, 0.8f, 1.0f, 0.8f, nan, nan,          // class 0: two modes
-                              -1.2f, -0.8f, 0.0f, -0.8f, 1.2f, -0.8f,     // class 1: three in a row
-                              0.0f, 1.2f, -1.0f, -0.6f, 1.0f, -0.6f})     // class 2: a triangle
+    centers_ = torch::tensor({-1.0f, 0.8f, 1.0f, 0.8f, nan, nan,       // class 0: two modes
+                              -1.2f, -0.8f, 0.0f, -0.8f, 1.2f, -0.8f,  // class 1: three in a row
+                              0.0f, 1.2f, -1.0f, -0.6f, 1.0f, -0.6f})  // class 2: a triangle
                    .view({3, 3, 2});
     modes_ = torch::tensor({2.0f, 3.0f, 3.0f});
   }
@@ -489,8 +485,8 @@ ToyRun TrainToy(bool mean_flow, int steps, int64_t batch, const ToyData& data) {
     const VelocityField u = [&](const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t) {
       return run.net->forward(z, r, t, label);
     };
-    const FlowLoss loss = mean_flow ? MeanFlowLoss(u, x, options, loss_generator)
-                                    : FlowMatchingLoss(u, x, options, loss_generator);
+    const FlowLoss loss =
+        mean_flow ? MeanFlowLoss(u, x, options, loss_generator) : FlowMatchingLoss(u, x, options, loss_generator);
     optimizer.zero_grad();
     loss.loss.backward();
     optimizer.step();

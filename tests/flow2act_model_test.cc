@@ -27,7 +27,8 @@ namespace fs = std::filesystem;
 using torch::indexing::Slice;
 
 std::string TempDir(const std::string& name) {
-  const std::string dir = fs::temp_directory_path().string() + "/mjbench_flow2act_" + name + "_" + std::to_string(getpid());
+  const std::string dir =
+      fs::temp_directory_path().string() + "/mjbench_flow2act_" + name + "_" + std::to_string(getpid());
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -78,8 +79,6 @@ const std::string& DemoDir() {
   }();
   return dir;
 }
-
-
 
 TEST(Flow2ActGeometry, SixDRotationAndQuaternionRoundTrip) {
   torch::manual_seed(1);
@@ -152,13 +151,13 @@ TEST(Flow2ActDrs, RadiusFollowsTheScheduleAndTheCurriculumSwitches) {
     const double i = 1 - t;  // normalised step from noise to data
     EXPECT_NEAR(DrsRadius(m, t, true), (1 - i) * (1.2 - 0.3) + 0.3, 1e-12) << t;
   }
-  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.95, true)));   // near pure noise: global
-  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.2, false)));   // phase I: global
+  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.95, true)));  // near pure noise: global
+  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.2, false)));  // phase I: global
   EXPECT_FALSE(DrsActiveAtStep(m, 249, 1000));
   EXPECT_TRUE(DrsActiveAtStep(m, 250, 1000));
   m.curriculum_fraction = 0;  // "w/o curriculum": DRS from step 0
   EXPECT_TRUE(DrsActiveAtStep(m, 0, 1000));
-  m.drs = false;              // "w/o DRS": never
+  m.drs = false;  // "w/o DRS": never
   EXPECT_FALSE(DrsActiveAtStep(m, 999, 1000));
   EXPECT_TRUE(std::isinf(DrsRadius(m, 0.1, true)));
 }
@@ -173,7 +172,8 @@ TEST(Flow2ActModel, JvpOfTheFullVelocityMatchesFiniteDifferences) {
   Flow2ActNet net = MakeNetwork(meta);
   net->to(torch::kFloat64);
   Batch batch = MakeTrainBatch(demos, meta, 0);
-  for (torch::Tensor* t : {&batch.rgb, &batch.points, &batch.patch_pos, &batch.patch_has, &batch.history, &batch.action}) {
+  for (torch::Tensor* t :
+       {&batch.rgb, &batch.points, &batch.patch_pos, &batch.patch_has, &batch.history, &batch.action}) {
     *t = t->to(torch::kFloat64);
   }
   const Context context = net->EncodeContext(batch, batch.backbone);
@@ -236,8 +236,8 @@ TEST(Flow2ActTraining, OverfitsATinyKeyframeSet) {
     const std::string tag = "nfe" + std::to_string(nfe) + "_";
     RecordProperty(tag + "worst_position_error_m", std::to_string(worst_pos));
     RecordProperty(tag + "worst_rotation_error_deg", std::to_string(worst_rot));
-    std::printf("MeanFlow at %d NFE: worst position error %.4f m, rotation %.2f deg, wrong gripper %d\n", nfe, worst_pos,
-                worst_rot, wrong_open);
+    std::printf("MeanFlow at %d NFE: worst position error %.4f m, rotation %.2f deg, wrong gripper %d\n", nfe,
+                worst_pos, worst_rot, wrong_open);
     // At this budget (3000 steps of a 64-wide network) the two-step sampler fits the set (measured 0.99 cm,
     // 1.1 deg); the single 0 -> 1 jump is still learning (11 cm, 13 deg), so it is reported, not asserted.
     if (nfe == 2) {

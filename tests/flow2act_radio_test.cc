@@ -102,8 +102,8 @@ TEST(Safetensors, RoundTripIsBitIdenticalAndKeepsMetadata) {
   float nan_value;
   std::memcpy(&nan_value, &nan_bits, 4);
   tensors["f32"][0][0][0] = nan_value;
-  const std::map<std::string, std::string> metadata = {
-      {"format", "pt"}, {"quote\"back\\slash", "line\nbreak\ttab \x01 \xc3\xa9"}};
+  const std::map<std::string, std::string> metadata = {{"format", "pt"},
+                                                       {"quote\"back\\slash", "line\nbreak\ttab \x01 \xc3\xa9"}};
 
   const std::string path = dir.File("round.safetensors");
   WriteSafetensors(path, tensors, metadata);
@@ -126,8 +126,7 @@ TEST(Safetensors, RoundTripIsBitIdenticalAndKeepsMetadata) {
 TEST(Safetensors, WriterLayoutFollowsTheFormat) {
   TempDir dir;
   const std::string path = dir.File("layout.safetensors");
-  WriteSafetensors(path, {{"zeta", torch::ones({3})}, {"alpha", torch::zeros({2, 2}, torch::kInt64)}},
-                   {{"k", "v"}});
+  WriteSafetensors(path, {{"zeta", torch::ones({3})}, {"alpha", torch::zeros({2, 2}, torch::kInt64)}}, {{"k", "v"}});
   std::ifstream in(path, std::ios::binary);
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GE(bytes.size(), 8u);
@@ -233,8 +232,10 @@ TEST(Safetensors, MalformedFilesGiveClearErrors) {
     EXPECT_HAS(read_error(), "must be a JSON object");
   }
   {  // duplicate key
-    WriteRaw(path, R"({"w":{"dtype":"U8","shape":[0],"data_offsets":[0,0]},"w":{"dtype":"U8","shape":[0],"data_offsets":[0,0]}})",
-             {});
+    WriteRaw(
+        path,
+        R"({"w":{"dtype":"U8","shape":[0],"data_offsets":[0,0]},"w":{"dtype":"U8","shape":[0],"data_offsets":[0,0]}})",
+        {});
     EXPECT_HAS(read_error(), "duplicate key \"w\"");
   }
   {  // offsets out of range
@@ -268,11 +269,15 @@ TEST(Safetensors, MalformedFilesGiveClearErrors) {
   }
   {  // a hole, an overlap, trailing bytes
     const std::vector<uint8_t> twelve(12, 0);
-    WriteRaw(path, R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"b":{"dtype":"F32","shape":[1],"data_offsets":[8,12]}})",
-             twelve);
+    WriteRaw(
+        path,
+        R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]},"b":{"dtype":"F32","shape":[1],"data_offsets":[8,12]}})",
+        twelve);
     EXPECT_HAS(read_error(), "data bytes [4, 8) belong to no tensor");
-    WriteRaw(path, R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})",
-             eight);
+    WriteRaw(
+        path,
+        R"({"a":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"b":{"dtype":"F32","shape":[1],"data_offsets":[4,8]}})",
+        eight);
     EXPECT_HAS(read_error(), "overlap");
     WriteRaw(path, R"({"a":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", eight);
     EXPECT_HAS(read_error(), "after the last tensor");
@@ -287,8 +292,7 @@ TEST(Safetensors, MalformedFilesGiveClearErrors) {
     EXPECT_HAS(e, missing);
     EXPECT_HAS(e, "cannot open");
   }
-  EXPECT_THROW(WriteSafetensors(path, {{"c", torch::zeros({2}, torch::kComplexFloat)}}),
-               std::invalid_argument);
+  EXPECT_THROW(WriteSafetensors(path, {{"c", torch::zeros({2}, torch::kComplexFloat)}}), std::invalid_argument);
   EXPECT_THROW(WriteSafetensors(path, {{"__metadata__", torch::zeros({2})}}), std::invalid_argument);
 }
 
@@ -674,10 +678,11 @@ TEST(Radio, DISABLED_FullSizeForwardTiming) {
     ASSERT_EQ(out.features.sizes(), (std::vector<int64_t>{1, 768, 8, 8}));
   }
   std::sort(ms.begin(), ms.end());
-  std::printf("RADIOv2.5-B layout: %.1fM parameters (%.1fM in the position embedding); 128x128 forward, "
-              "1 thread, fp32: median %.1f ms, min %.1f ms, max %.1f ms over %zu runs\n",
-              params / 1e6, model->patch_generator->pos_embed.numel() / 1e6, ms[ms.size() / 2], ms.front(),
-              ms.back(), ms.size());
+  std::printf(
+      "RADIOv2.5-B layout: %.1fM parameters (%.1fM in the position embedding); 128x128 forward, "
+      "1 thread, fp32: median %.1f ms, min %.1f ms, max %.1f ms over %zu runs\n",
+      params / 1e6, model->patch_generator->pos_embed.numel() / 1e6, ms[ms.size() / 2], ms.front(), ms.back(),
+      ms.size());
 }
 
 }  // namespace

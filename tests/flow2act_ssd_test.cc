@@ -17,14 +17,10 @@ namespace {
 
 const torch::TensorOptions kF64 = torch::TensorOptions().dtype(torch::kFloat64);
 
-double MaxAbsDiff(const torch::Tensor& a, const torch::Tensor& b) {
-  return (a - b).abs().max().item<double>();
-}
+double MaxAbsDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 // Per-token max |a - b| over batch and channels: [L].
-torch::Tensor TokenDiff(const torch::Tensor& a, const torch::Tensor& b) {
-  return (a - b).abs().amax({0, 2});
-}
+torch::Tensor TokenDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().amax({0, 2}); }
 
 struct ScanInputs {
   torch::Tensor x, dt, A, B, C;
@@ -109,8 +105,7 @@ std::string InvalidArgumentMessage(F&& f) {
 
 TEST(SsdScan, ChunkedEqualsRecurrence) {
   torch::manual_seed(1);
-  const std::tuple<int64_t, int64_t> cases[] = {{16, 4}, {13, 4}, {3, 8},   {7, 1},
-                                                {64, 64}, {65, 16}, {1, 4}, {40, 7}};
+  const std::tuple<int64_t, int64_t> cases[] = {{16, 4}, {13, 4}, {3, 8}, {7, 1}, {64, 64}, {65, 16}, {1, 4}, {40, 7}};
   double worst = 0.0;
   for (const auto& [l, chunk] : cases) {
     const ScanInputs in = RandomScanInputs(/*bt=*/2, l, /*h=*/3, /*p=*/4, /*n=*/5);
@@ -132,8 +127,7 @@ TEST(SsdScan, RecurrenceByHand) {
   const torch::Tensor B = torch::tensor({1.0, 3.0, 2.0}, kF64).reshape({1, 3, 1});
   const torch::Tensor C = torch::tensor({2.0, 1.0, 0.5}, kF64).reshape({1, 3, 1});
   double h = 0.0;
-  const double xs[] = {1.0, 2.0, -1.0}, dts[] = {0.5, 0.25, 1.0}, bs[] = {1.0, 3.0, 2.0},
-               cs[] = {2.0, 1.0, 0.5};
+  const double xs[] = {1.0, 2.0, -1.0}, dts[] = {0.5, 0.25, 1.0}, bs[] = {1.0, 3.0, 2.0}, cs[] = {2.0, 1.0, 0.5};
   const torch::Tensor y = SsdScanChunked(x, dt, A, B, C, 2).flatten();
   for (int t = 0; t < 3; ++t) {
     h = std::exp(dts[t] * -2.0) * h + dts[t] * bs[t] * xs[t];
@@ -267,17 +261,14 @@ void ExpectJvpMatchesDifferences(TokenFusion& fusion, const Inputs& in, const ch
   const uint64_t level = torch::autograd::forward_ad::enter_dual_level();
   const torch::Tensor dual = at::_make_dual(in.tokens, tangent, static_cast<int64_t>(level));
   const torch::Tensor out = fusion.forward(dual, in.positions, in.has_position);
-  const torch::Tensor jvp =
-      std::get<1>(at::_unpack_dual(out, static_cast<int64_t>(level))).detach().clone();
+  const torch::Tensor jvp = std::get<1>(at::_unpack_dual(out, static_cast<int64_t>(level))).detach().clone();
   torch::autograd::forward_ad::exit_dual_level(level);
   ASSERT_TRUE(jvp.defined()) << label;
 
   const double eps = 1e-6;
   torch::NoGradGuard no_grad;
-  const torch::Tensor plus = fusion.forward(in.tokens + eps * tangent, in.positions,
-                                            in.has_position);
-  const torch::Tensor minus = fusion.forward(in.tokens - eps * tangent, in.positions,
-                                             in.has_position);
+  const torch::Tensor plus = fusion.forward(in.tokens + eps * tangent, in.positions, in.has_position);
+  const torch::Tensor minus = fusion.forward(in.tokens - eps * tangent, in.positions, in.has_position);
   const torch::Tensor fd = (plus - minus) / (2.0 * eps);
   const double relative = ((jvp - fd).norm() / fd.norm()).item<double>();
   EXPECT_LT(relative, 1e-6) << label;
@@ -339,17 +330,17 @@ TEST(FusionOptionsTest, BadOptionsNameTheValue) {
     EXPECT_NO_THROW(ValidateFusionOptions(ok));
     auto fusion = Build(ok);
     const Inputs in = RandomInputs(1, 5, 16);
-    message = InvalidArgumentMessage(
-        [&] { fusion->forward(torch::randn({1, 5, 12}, kF64), in.positions, in.has_position); });
+    message = InvalidArgumentMessage([&] {
+      fusion->forward(torch::randn({1, 5, 12}, kF64), in.positions, in.has_position);
+    });
     EXPECT_NE(message.find("[1, 5, 12]"), std::string::npos) << message;
-    message = InvalidArgumentMessage(
-        [&] { fusion->forward(in.tokens, in.positions.narrow(2, 0, 2), in.has_position); });
+    message =
+        InvalidArgumentMessage([&] { fusion->forward(in.tokens, in.positions.narrow(2, 0, 2), in.has_position); });
     EXPECT_NE(message.find("positions"), std::string::npos) << message;
   }
 
   const ScanInputs in = RandomScanInputs(1, 4, 2, 3, 2);
-  message = InvalidArgumentMessage(
-      [&] { SsdScanChunked(in.x, in.dt, torch::ones({3}, kF64), in.B, in.C, 2); });
+  message = InvalidArgumentMessage([&] { SsdScanChunked(in.x, in.dt, torch::ones({3}, kF64), in.B, in.C, 2); });
   EXPECT_NE(message.find("[3]"), std::string::npos) << message;
   message = InvalidArgumentMessage([&] { SsdScanChunked(in.x, in.dt, in.A, in.B, in.C, 0); });
   EXPECT_NE(message.find("got 0"), std::string::npos) << message;
@@ -372,10 +363,9 @@ TEST(FusionTiming, DISABLED_PrintForwardTime) {
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < reps; ++i) fusion->forward(tokens, positions, has);
     const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count() / reps;
-    std::printf("%s fusion forward, Bt=1 L=400 d_model=128 float32, %d threads: %.2f ms\n",
-                kind.c_str(), torch::get_num_threads(), ms);
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / reps;
+    std::printf("%s fusion forward, Bt=1 L=400 d_model=128 float32, %d threads: %.2f ms\n", kind.c_str(),
+                torch::get_num_threads(), ms);
   }
 }
 

@@ -60,7 +60,8 @@ TEST(SceneTest, MujocoBodiesFollowTheUrdfChain) {
       if (!j.mimic_of.empty()) q[j.name] = j.mimic_offset + j.mimic_multiplier * q[j.mimic_of];
     }
     for (const RobotJoint& j : robot.joints) {
-      sim.data()->qpos[scene->model()->jnt_qposadr[mj_name2id(scene->model(), mjOBJ_JOINT, j.name.c_str())]] = q[j.name];
+      sim.data()->qpos[scene->model()->jnt_qposadr[mj_name2id(scene->model(), mjOBJ_JOINT, j.name.c_str())]] =
+          q[j.name];
     }
     sim.Forward();
     Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
@@ -80,7 +81,7 @@ TEST(SceneTest, HomeToolPoseMatchesRlbench) {
   auto scene = builder.Build();
   Simulation sim(*scene);
   const Pose tool = sim.ToolPose();
-  // RLBench's measured home gripper pose (rlbench.md section 9).
+  // RLBench's measured home gripper pose (its Panda_tip at the home configuration, in RLBench).
   const Vec3 rlbench_tip(0.2785, -0.0082, 1.4719);
   const Quat rlbench_quat(0.12087, 0.0, 0.99267, 0.0);  // w, x, y, z
   EXPECT_LT((tool.position - rlbench_tip).norm(), 0.003);

@@ -24,8 +24,8 @@ TEST(MeatOffGrillTest, TheOtherMeatDoesNotSolve) {
   place.z() = sim::TableGeometry::kTopZ + 0.027;
   const sim::Vec3 up(0, 0, 0.1);
   EXPECT_FALSE(RunKeys(world, {Keyframe(grasp + up, down, true), Keyframe(grasp, down, false, true),
-                           Keyframe(grasp + up, down, false, true), Keyframe(place + up, down, false),
-                           Keyframe(place, down, true, true)}));
+                               Keyframe(grasp + up, down, false, true), Keyframe(place + up, down, false),
+                               Keyframe(place, down, true, true)}));
   // The steak is on the table beside the grill; the chicken is still on the grill.
   EXPECT_LT(Horizontal(e.BodyPose("steak").position, place), 0.03);
   EXPECT_LT(e.BodyPose("steak").position.z(), sim::TableGeometry::kTopZ + 0.01);
