@@ -53,7 +53,8 @@ void Legend(std::ostringstream& o, const Frame& f, const std::vector<std::string
     const double y = f.top + 16.0 * static_cast<double>(i);
     o << "<rect x=\"" << F(f.left + f.plot_w + 16) << "\" y=\"" << F(y) << "\" width=\"10\" height=\"10\" fill=\""
       << kColors[i % 10] << "\"/>\n"
-      << "<text x=\"" << F(f.left + f.plot_w + 32) << "\" y=\"" << F(y + 9) << "\">" << EscapeHtml(labels[i]) << "</text>\n";
+      << "<text x=\"" << F(f.left + f.plot_w + 32) << "\" y=\"" << F(y + 9) << "\">" << EscapeHtml(labels[i])
+      << "</text>\n";
   }
 }
 
@@ -79,8 +80,8 @@ std::string BarChartSvg(const Table& table) {
       const double v = std::clamp(cell.mean, 0.0, 100.0);
       const double x = x0 + bar_w * static_cast<double>(r);
       o << "<rect x=\"" << F(x) << "\" y=\"" << F(f.Y(v)) << "\" width=\"" << F(bar_w - 1) << "\" height=\""
-        << F(f.Y(0) - f.Y(v)) << "\" fill=\"" << kColors[r % 10] << "\"><title>" << EscapeHtml(table.rows[r].label) << ", "
-        << EscapeHtml(table.columns[columns[g]]) << ": " << F(cell.mean) << "</title></rect>\n";
+        << F(f.Y(0) - f.Y(v)) << "\" fill=\"" << kColors[r % 10] << "\"><title>" << EscapeHtml(table.rows[r].label)
+        << ", " << EscapeHtml(table.columns[columns[g]]) << ": " << F(cell.mean) << "</title></rect>\n";
       if (cell.has_std && cell.std > 0) {
         const double cx = x + (bar_w - 1) / 2;
         o << "<line x1=\"" << F(cx) << "\" x2=\"" << F(cx) << "\" y1=\"" << F(f.Y(std::min(100.0, v + cell.std)))
@@ -123,7 +124,8 @@ std::string NfeChartSvg(const std::vector<benchmark::EpisodeRecord>& records) {
   Frame f;
   auto X = [&](double nfe) {
     const size_t i = static_cast<size_t>(std::find(xs.begin(), xs.end(), nfe) - xs.begin());
-    return xs.size() < 2 ? f.left + f.plot_w / 2 : f.left + 20 + (f.plot_w - 40) * static_cast<double>(i) / (xs.size() - 1);
+    return xs.size() < 2 ? f.left + f.plot_w / 2
+                         : f.left + 20 + (f.plot_w - 40) * static_cast<double>(i) / (xs.size() - 1);
   };
   std::ostringstream o;
   Open(o, f, "Success rate against the number of function evaluations (NFE)", "success rate (%)");

@@ -166,8 +166,9 @@ std::string EpisodesNote(const std::map<std::string, std::map<std::string, SeedT
     }
   }
   const std::string episodes = lo == hi ? std::to_string(lo) : std::to_string(lo) + "-" + std::to_string(hi);
-  return "Success rate (%) over " + episodes + " test episodes per cell and seed index; mean +- std (population) over " +
-         std::to_string(seeds.size()) + " seed index(es).";
+  return "Success rate (%) over " + episodes +
+         " test episodes per cell and seed index; mean +- std (population) over " + std::to_string(seeds.size()) +
+         " seed index(es).";
 }
 
 const char kReportedNote[] =
@@ -175,7 +176,8 @@ const char kReportedNote[] =
     "rows shown.";
 
 // Tables I-III: one table per (protocol, setting).
-std::vector<Table> TaskTables(const std::vector<EpisodeRecord>& records, const TableOptions& o, const ojson* reference) {
+std::vector<Table> TaskTables(const std::vector<EpisodeRecord>& records, const TableOptions& o,
+                              const ojson* reference) {
   // protocol -> setting -> row -> task -> seed tallies
   std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, SeedTallies>>>> data;
   for (const EpisodeRecord& r : records) {
@@ -271,9 +273,10 @@ std::vector<Table> ColosseumTables(const std::vector<EpisodeRecord>& records, co
   if (paper) {
     for (const auto& s : (*paper)["settings"]) paper_settings.push_back(s.get<std::string>());
   } else {
-    paper_settings = {"all_perturbations", "mo_color", "ro_color", "mo_texture", "ro_texture", "mo_size", "ro_size",
-                      "light_color", "table_color", "table_texture", "distractor", "background_texture", "rlbench",
-                      "camera_pose"};
+    paper_settings = {"all_perturbations", "mo_color",      "ro_color",   "mo_texture",
+                      "ro_texture",        "mo_size",       "ro_size",    "light_color",
+                      "table_color",       "table_texture", "distractor", "background_texture",
+                      "rlbench",           "camera_pose"};
   }
   std::vector<std::string> preferred = {kNoPerturbation};
   preferred.insert(preferred.end(), paper_settings.begin(), paper_settings.end());
@@ -370,7 +373,8 @@ std::vector<Table> ColosseumTables(const std::vector<EpisodeRecord>& records, co
     change.columns.push_back("Avg. Change");
     change.decimals.push_back(1);
     absolute.notes.push_back(EpisodesNote(flat));
-    absolute.notes.push_back("Avg. Success and Avg. Rank are over the perturbed settings (" + std::string(kNoPerturbation) +
+    absolute.notes.push_back("Avg. Success and Avg. Rank are over the perturbed settings (" +
+                             std::string(kNoPerturbation) +
                              " excluded). Perturbations are recorded but not applied to the scene yet.");
     if (with_paper) absolute.notes.push_back(kReportedNote);
     change.notes.push_back("Negative: the setting lowers the success rate.");
@@ -409,9 +413,8 @@ std::vector<Table> AblationTables(const std::vector<EpisodeRecord>& records, con
   for (const auto& [row, columns] : data) {
     for (const auto& [column, tasks] : columns) column_set.insert(column);
   }
-  const ojson* paper = o.reference && reference && reference->contains("table_V_ablation")
-                           ? &(*reference)["table_V_ablation"]
-                           : nullptr;
+  const ojson* paper =
+      o.reference && reference && reference->contains("table_V_ablation") ? &(*reference)["table_V_ablation"] : nullptr;
   if (paper) {
     for (const auto& [protocol, name] : paper_columns) {
       column_set.insert(protocol.rfind("colosseum", 0) == 0 ? protocol + " (all perturbations)" : protocol);
@@ -419,7 +422,8 @@ std::vector<Table> AblationTables(const std::vector<EpisodeRecord>& records, con
   }
   Table t;
   t.title = "Average success rate (%) per protocol and inference time per action (ablation layout)";
-  t.columns = Ordered(column_set, {"multi_task_18", "high_precision_7", "few_shot_10", "colosseum_20 (all perturbations)"});
+  t.columns =
+      Ordered(column_set, {"multi_task_18", "high_precision_7", "few_shot_10", "colosseum_20 (all perturbations)"});
   t.decimals.assign(t.columns.size(), 1);
   if (paper) {
     std::vector<std::string> paper_cols;
@@ -537,7 +541,8 @@ Layout ParseLayout(const std::string& name) {
 }
 
 std::string ReferenceFile() {
-  if (const char* env = std::getenv("MJBENCH_RESULTS_DATA"); env && *env) return std::string(env) + "/paper_tables.json";
+  if (const char* env = std::getenv("MJBENCH_RESULTS_DATA"); env && *env)
+    return std::string(env) + "/paper_tables.json";
   return std::string(MJBENCH_RESULTS_DATA) + "/paper_tables.json";
 }
 
@@ -644,7 +649,7 @@ std::string RenderTables(const std::vector<EpisodeRecord>& records, const TableO
   }
   if (tables.empty()) {
     out = o.format == Format::kCsv || o.format == Format::kLatex ? "# no records for this layout\n"
-                                                                  : "No records for this layout.\n";
+                                                                 : "No records for this layout.\n";
   }
   return out;
 }
@@ -653,11 +658,20 @@ std::string EscapeHtml(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

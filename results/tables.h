@@ -39,7 +39,7 @@ struct Table {
   std::string title;
   std::string corner = "Method";  // header of the label column
   std::vector<std::string> columns;
-  std::vector<int> decimals;      // per column (default 1)
+  std::vector<int> decimals;  // per column (default 1)
   std::vector<Row> rows;
   std::vector<std::string> notes;
 };
