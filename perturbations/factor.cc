@@ -14,12 +14,6 @@ std::map<std::string, FactorFactory>& Registry() {
   return registry;
 }
 
-std::string Join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 }  // namespace
 
 Targets TargetsOf(const tasks::Task& task) {
@@ -30,7 +24,7 @@ Targets TargetsOf(const tasks::Task& task) {
 void RegisterFactor(const std::string& name, FactorFactory factory) {
   const auto& names = FactorNames();
   if (name == "All" || std::find(names.begin(), names.end(), name) == names.end()) {
-    throw std::invalid_argument("cannot register factor '" + name + "'; COLOSSEUM factors: " + Join(names));
+    throw std::invalid_argument("cannot register factor '" + name + "'; COLOSSEUM factors: " + JoinNames(names));
   }
   Registry()[name] = std::move(factory);
 }
@@ -61,8 +55,8 @@ std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std
   }
   if (!missing.empty()) {
     const std::vector<std::string> implemented = ImplementedFactors();
-    throw std::invalid_argument("perturbation factors not implemented yet: " + Join(missing) +
-                                "; implemented: " + (implemented.empty() ? std::string("none") : Join(implemented)));
+    throw std::invalid_argument("perturbation factors not implemented yet: " + JoinNames(missing) + "; implemented: " +
+                                (implemented.empty() ? std::string("none") : JoinNames(implemented)));
   }
   const Targets targets = TargetsOf(task);
   std::vector<std::shared_ptr<const tasks::SceneModifier>> out;

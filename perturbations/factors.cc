@@ -13,13 +13,13 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string Join(const std::vector<std::string>& items) {
+}  // namespace
+
+std::string JoinNames(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
   return out;
 }
-
-}  // namespace
 
 const std::vector<std::string>& FactorNames() {
   static const std::vector<std::string> names = {"All",         "MO_Color",        "RO_Color",   "MO_Texture",
@@ -40,7 +40,7 @@ std::vector<std::string> ParseFactors(const std::vector<std::string>& items) {
       size_t i = 0;
       while (i < valid.size() && Lower(valid[i]) != Lower(name)) ++i;
       if (i == valid.size()) {
-        throw std::invalid_argument("unknown perturbation '" + name + "'; COLOSSEUM factors: " + Join(valid));
+        throw std::invalid_argument("unknown perturbation '" + name + "'; COLOSSEUM factors: " + JoinNames(valid));
       }
       chosen[i] = true;
     }

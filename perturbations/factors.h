@@ -20,5 +20,7 @@ std::vector<std::string> ParseFactors(const std::vector<std::string>& names);
 // The setting name of a factor list: "" for none, "all_perturbations" for All, else the
 // lower-case factor names joined by '+' (as COLOSSEUM's settings are named in Table IV).
 std::string SettingName(const std::vector<std::string>& factors);
+// "a, b, c": factor lists in messages.
+std::string JoinNames(const std::vector<std::string>& names);
 
 }  // namespace mjbench::perturbations
