@@ -10,9 +10,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <ostream>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 
 namespace mjbench::benchmark {
 namespace {
@@ -21,15 +23,59 @@ using nlohmann::json;
 
 std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
 
+// A value for a message: its JSON text, cut to 40 characters.
+std::string Shortened(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > 40) text = text.substr(0, 37) + "...";
+  return text;
+}
+
+// An integer field in T's range, never narrowed: 4294967296 or 0.9 for an int is an error, not 0.
+template <class T>
+T Integer(const json& value, const char* key) {
+  const auto wrong = [&](const std::string& expected) {
+    return std::invalid_argument(std::string("field '") + key + "' must be " + expected + ", not " + Shortened(value));
+  };
+  if (!value.is_number_integer()) throw wrong("an integer");
+  const std::string range = "an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                            std::to_string(std::numeric_limits<T>::max()) + "]";
+  if (value.is_number_unsigned()) {
+    const uint64_t v = value.get<uint64_t>();
+    if (v > static_cast<uint64_t>(std::numeric_limits<T>::max())) throw wrong(range);
+    return static_cast<T>(v);
+  }
+  const int64_t v = value.get<int64_t>();
+  if constexpr (std::is_unsigned_v<T>) {
+    if (v < 0) throw wrong(range);
+    return static_cast<T>(v);
+  } else {
+    if (v < std::numeric_limits<T>::min() || v > std::numeric_limits<T>::max()) throw wrong(range);
+    return static_cast<T>(v);
+  }
+}
+
 template <class T>
 T Get(const json& j, const char* key) {
   auto it = j.find(key);
   if (it == j.end()) throw std::invalid_argument(std::string("field '") + key + "' is missing");
-  try {
-    return it->get<T>();
-  } catch (const json::exception&) {
-    throw std::invalid_argument(std::string("field '") + key + "' has the wrong type: " + it->dump());
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    return Integer<T>(*it, key);
+  } else {
+    try {
+      return it->get<T>();
+    } catch (const json::exception&) {
+      throw std::invalid_argument(std::string("field '") + key + "' has the wrong type: " + Shortened(*it));
+    }
   }
+}
+
+// An integer field that must be at least `min`.
+int AtLeast(int value, int min, const char* key) {
+  if (value < min) {
+    throw std::invalid_argument(std::string("field '") + key + "' must be at least " + std::to_string(min) + ", not " +
+                                std::to_string(value));
+  }
+  return value;
 }
 
 template <class T>
@@ -145,14 +191,14 @@ EpisodeRecord RecordFromJson(const json& j) {
   r.perturbations_applied = GetOr<bool>(j, "perturbations_applied", false);
   r.task = Get<std::string>(j, "task");
   r.variation_mode = GetOr<std::string>(j, "variation_mode", "all");
-  r.variation = Get<int>(j, "variation");
-  r.episode = Get<int>(j, "episode");
+  r.variation = AtLeast(Get<int>(j, "variation"), -1, "variation");
+  r.episode = AtLeast(Get<int>(j, "episode"), 0, "episode");
   r.base_seed = GetOr<uint64_t>(j, "base_seed", 0);
   r.seed = Get<uint64_t>(j, "seed");
-  r.seed_index = Get<int>(j, "seed_index");
-  r.episode_length = GetOr<int>(j, "episode_length", 25);
+  r.seed_index = AtLeast(Get<int>(j, "seed_index"), 0, "seed_index");
+  r.episode_length = AtLeast(GetOr<int>(j, "episode_length", 25), 1, "episode_length");
   r.success = Get<bool>(j, "success");
-  r.steps = Get<int>(j, "steps");
+  r.steps = AtLeast(Get<int>(j, "steps"), 0, "steps");
   const std::string failure = GetOr<std::string>(j, "failure", "");
   try {
     r.failure = ParseFailure(failure);
@@ -273,7 +319,7 @@ RecordSet ReadRecords(const std::vector<std::string>& paths) {
       EpisodeRecord r;
       try {
         r = RecordFromJson(json::parse(line));
-      } catch (const json::parse_error& e) {
+      } catch (const json::exception& e) {  // malformed JSON, or a number out of any range (1e400)
         std::string m = e.what();
         const size_t close = m.find("] ");
         set.warnings.push_back(where +

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -131,6 +133,52 @@ TEST(RecordTest, KeysOfExistingRecordsAreUnchanged) {
   r.base_seed = 7;
   r.seed_index = 2;
   EXPECT_EQ(RecordKey(r), R"(["oracle","{\"nfe\":\"2\"}","test","mo_color","fixed",3,7,"reach_target",2,3])");
+}
+
+// Integer fields are never narrowed: a value out of the field's range or with a fraction is an
+// error naming the field and the value, and so is a negative episode.
+TEST(RecordTest, IntegerFieldsOutOfRangeOrFractionalAreNamedNotNarrowed) {
+  for (const auto& [field, value] : std::vector<std::pair<std::string, nlohmann::json>>{{"episode", 4294967296ull},
+                                                                                        {"episode", 0.9},
+                                                                                        {"episode", -5},
+                                                                                        {"steps", -1},
+                                                                                        {"seed", -3},
+                                                                                        {"seed_index", "1"},
+                                                                                        {"variation", 2147483648ll}}) {
+    nlohmann::json j = ToJson(Sample(0));
+    j[field] = value;
+    try {
+      RecordFromJson(j);
+      ADD_FAILURE() << field << " = " << value.dump() << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("'" + field + "'"), std::string::npos) << m;
+      EXPECT_NE(m.find(value.is_string() ? "\"1\"" : value.dump()), std::string::npos) << m;
+    }
+  }
+  nlohmann::json j = ToJson(Sample(0));
+  j["seed"] = 18446744073709551615ull;  // the largest seed is a seed
+  EXPECT_EQ(RecordFromJson(j).seed, 18446744073709551615ull);
+}
+
+// A number beyond any range (1e400) in a records line is a corrupt line like any other, reported
+// with its file and line, not an abort of every reader of the folder.
+TEST(RecordTest, NumberOverflowInALineIsACorruptLine) {
+  const fs::path dir = FreshDir("overflow");
+  {
+    RecordWriter w((dir / RecordsFileName(0, 1)).string());
+    w.Append(Sample(0));
+  }
+  {
+    std::ofstream out(dir / RecordsFileName(0, 1), std::ios::app);
+    out << "{\"episode\": 1e400}\n";
+  }
+  const RecordSet set = ReadRecords({dir.string()});
+  ASSERT_EQ(set.records.size(), 1u);
+  ASSERT_EQ(set.warnings.size(), 1u);
+  EXPECT_NE(set.warnings[0].find(RecordsFileName(0, 1) + ":2: corrupt record skipped"), std::string::npos)
+      << set.warnings[0];
+  fs::remove_all(dir);
 }
 
 TEST(RecordTest, CorruptLineIsReportedWithItsNumberAndSkipped) {
