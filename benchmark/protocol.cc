@@ -33,6 +33,8 @@ std::string JsonMessage(const std::exception& e) {
     if (close != std::string::npos) m = m.substr(close + 2);
   }
   std::replace(m.begin(), m.end(), '\n', ' ');
+  // A number too large to parse is echoed whole: keep the message one readable line.
+  if (m.size() > 160) m = m.substr(0, 157) + "...";
   return m;
 }
 
@@ -152,7 +154,7 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // malformed, or a number beyond any range (1e400)
     throw ProtocolError(where + ": invalid JSON: " + JsonMessage(e));
   }
   Protocol p;

@@ -101,6 +101,7 @@ TEST(ProtocolTest, MalformedFilesGiveOneLineNamingFileAndProblem) {
       {R"({"name": "x", "tasks": ["reach_target"], "eval_episodes": 3, "episode_length": 5,
            "settings": [{"name": "a", "perturbations": ["MO_Colour"]}]})",
        "unknown perturbation 'MO_Colour'"},
+      {R"({"name": "x", "tasks": ["reach_target"], "eval_episodes": 1e400, "episode_length": 5})", "number overflow"},
   };
   const std::string dir = ::testing::TempDir() + "/mjbench_protocol_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
@@ -112,6 +113,15 @@ TEST(ProtocolTest, MalformedFilesGiveOneLineNamingFileAndProblem) {
     EXPECT_TRUE(Contains(e, file)) << e;
     EXPECT_TRUE(Contains(e, c.expected)) << e;
     EXPECT_FALSE(Contains(e, "\n")) << e;
+  }
+  // A number too long to parse is not echoed whole.
+  {
+    const std::string file = dir + "/long.json";
+    std::ofstream(file) << R"({"name": "x", "tasks": ["reach_target"], "episode_length": 5, "eval_episodes": )"
+                        << std::string(400, '9') << "}";
+    const std::string e = ErrorOf([&] { LoadProtocol(file); });
+    EXPECT_TRUE(Contains(e, "number overflow")) << e;
+    EXPECT_LT(e.size(), 300u) << e;
   }
   EXPECT_TRUE(Contains(ErrorOf([&] { LoadProtocol("few_shot_11"); }), "few_shot_10"));
   EXPECT_TRUE(Contains(ErrorOf([&] { LoadProtocol(dir + "/none.json"); }), "does not exist"));
