@@ -81,7 +81,7 @@ void AddDemosCommand(CLI::App& app) {
   auto args = std::make_shared<DemosArgs>();
   CLI::App* cmd = app.add_subcommand("demos", "Record expert keyframe demonstrations (HDF5, one file per episode)");
   cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
-  cmd->add_option("--episodes", args->episodes, "Number of episodes")->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", args->episodes, "Number of episodes")->check(IntegerAtLeast(1));
   cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
   cmd->add_option("--split", args->split, "train or test (their seeds never overlap)")
       ->check(CLI::IsMember({"train", "test"}));

@@ -86,9 +86,9 @@ void AddEvalCommand(CLI::App& app) {
       ->delimiter(',');
   AddPolicyRunOptions(cmd, args->run, "Policy checkpoint file (its hash goes into the records)",
                       "Output directory (records-0of1.jsonl; re-running resumes)");
-  cmd->add_option("--episodes", args->episodes, "Test episodes")->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", args->episodes, "Test episodes")->check(IntegerAtLeast(1));
   cmd->add_option("--seed", args->seed, "Base seed of the test episode seeds");
-  cmd->add_option("--episode-length", args->episode_length, "Keyframe actions per episode")->check(CLI::PositiveNumber);
+  cmd->add_option("--episode-length", args->episode_length, "Keyframe actions per episode")->check(IntegerAtLeast(1));
   cmd->add_option("--cameras", args->cameras, "Observation cameras")
       ->check(CLI::IsMember(sim::AllCameraNames()))
       ->delimiter(',');

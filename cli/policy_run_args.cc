@@ -12,7 +12,7 @@ void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& 
   cmd->add_option("--policy", args.policy, "Policy: " + Join(policy::PolicyNames()))->required();
   cmd->add_option("--policy-opt", args.policy_opts, "Policy option KEY=VALUE (repeatable)");
   cmd->add_option("--nfe", args.nfe, "Network evaluations per action (flow2act, flowmatch; same as --policy-opt nfe=K)")
-      ->check(CLI::PositiveNumber);
+      ->check(IntegerAtLeast(1));
   cmd->add_option("--method", args.method, "Row label in tables (default: the policy name)");
   cmd->add_option("--checkpoint", args.checkpoint, checkpoint_help);
   cmd->add_option("--act-timeout", args.act_timeout,

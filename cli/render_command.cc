@@ -109,7 +109,7 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--size", args->size, "Image width and height in pixels")->check(CLI::Range(16, 2048));
   cmd->add_option("--seed", args->seed, "Seed for the object placement");
   cmd->add_option("--task", args->task, "Render this task's initial scene instead of the example scene");
-  cmd->add_option("--variation", args->variation, "Task variation")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--variation", args->variation, "Task variation")->check(IntegerAtLeast(0));
   cmd->add_flag("--pretty", args->pretty, "Shadows and anti-aliasing (slow on software GL)");
   cmd->callback([args] { RunRender(*args); });
 }

@@ -53,9 +53,9 @@ void AddSweepCommand(CLI::App& app) {
   AddPolicyRunOptions(cmd, args->run, "Policy checkpoint; '{seed}' in it is replaced by the seed index (training seed)",
                       "Output directory (records-<I>of<N>.jsonl; re-running resumes)");
   cmd->add_option("--seeds", args->seeds, "Seed indices (training seeds; default: the protocol's)")
-      ->check(CLI::PositiveNumber);
+      ->check(IntegerAtLeast(1));
   cmd->add_option("--episodes", args->episodes, "Test episodes per task and setting (default: the protocol's)")
-      ->check(CLI::PositiveNumber);
+      ->check(IntegerAtLeast(1));
   cmd->add_option("--workers", args->workers, "Worker processes")->check(CLI::Range(1, 256));
   cmd->add_option("--shard", args->shard, "Run shard I of N (I/N); shards write separate files that merge");
   cmd->footer(

@@ -136,9 +136,9 @@ void AddTasksCommand(CLI::App& app) {
       "check", "Run the task's expert on seeded episodes; one line per episode, exit status 1 unless all succeed");
   check->add_option("task", check_args->task, "Task name")->required();
   check->add_option("--episodes", check_args->episodes, "Episodes (seeds tasks::EpisodeSeed(task, split, 0..N-1))")
-      ->check(CLI::PositiveNumber);
+      ->check(IntegerAtLeast(1));
   check->add_option("--variation", check_args->variation, "Variation index (default: drawn from each seed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(IntegerAtLeast(0));
   check->add_option("--split", check_args->split, "Seed split: train or test")->check(CLI::IsMember({"train", "test"}));
   check->callback([check_args] { CheckTask(*check_args); });
   cmd->callback([cmd] {

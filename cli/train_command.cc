@@ -67,9 +67,12 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_option("--demos", args->demos, "Demo folder of mjbench demos (DIR/TASK/train/episodeN.h5)")->required();
   cmd->add_option("--config", args->config, "Config JSON (policy/configs/*.json)")->required();
   cmd->add_option("--out", args->out, "Run folder: checkpoint.pt, loss.csv, config.json")->required();
-  cmd->add_option("--steps", args->steps, "Optimiser steps (overrides train.steps; the schedule follows)");
-  cmd->add_option("--seed", args->seed, "Training seed (overrides train.seed)");
-  cmd->add_option("--max-demos", args->max_demos, "Demos per task (default: all, or the protocol's train_demos)");
+  // Unset options keep -1 (the config's value), so values that would look unset are refused here.
+  cmd->add_option("--steps", args->steps, "Optimiser steps (overrides train.steps; the schedule follows)")
+      ->check(IntegerAtLeast(1));
+  cmd->add_option("--seed", args->seed, "Training seed (overrides train.seed)")->check(IntegerAtLeast(0));
+  cmd->add_option("--max-demos", args->max_demos, "Demos per task (default: all, or the protocol's train_demos)")
+      ->check(IntegerAtLeast(1));
   cmd->add_flag("--resume", args->resume,
                 "Continue from RUN_DIR/checkpoint.pt (bit-identical to an uninterrupted run)");
   cmd->add_flag("--quiet", args->quiet, "No progress lines");

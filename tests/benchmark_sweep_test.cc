@@ -295,6 +295,30 @@ TEST_F(SweepTest, EvalRecordsPerturbationsWithoutApplyingThem) {
   }
 }
 
+// Integer flags that are not integers in range get one short line naming the flag and the value.
+TEST(CliNumbersTest, BadIntegersAreNamedInOneShortLine) {
+  for (const char* args : {"eval --task turn_tap --policy oracle --out none --episodes abc",
+                           "demos --task turn_tap --out none --episodes 0", "tasks check turn_tap --variation -1"}) {
+    const Output o = Mjbench(args);
+    EXPECT_NE(o.status, 0) << args;
+    EXPECT_NE(o.text.find("expected"), std::string::npos) << args << ": " << o.text;
+    EXPECT_LT(o.text.size(), 200u) << args << ": " << o.text;
+    EXPECT_EQ(o.text.find('\n'), o.text.size() - 1) << args << ": " << o.text;
+  }
+}
+
+// train's numbers that would read as "unset" (the config's value) are refused, not ignored.
+TEST(TrainArgsTest, NonPositiveStepsAndNegativeSeedAreRefused) {
+  for (const char* bad : {"--steps 0", "--steps -5", "--seed -5", "--max-demos 0"}) {
+    const Output o = Mjbench(std::string("train --demos none --config none --out none --task reach_target ") + bad);
+    if (o.text.find("without libtorch") != std::string::npos) GTEST_SKIP() << "a build without libtorch";
+    EXPECT_NE(o.status, 0) << bad;
+    const std::string flag = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_NE(o.text.find(flag), std::string::npos) << bad << ": " << o.text;
+    EXPECT_EQ(o.text.find("trained"), std::string::npos) << o.text;
+  }
+}
+
 TEST(TasksCheckTest, ExpertSolvesSeededEpisodes) {
   const Output o = Mjbench("tasks check reach_target --episodes 2");
   EXPECT_EQ(o.status, 0) << o.text;
