@@ -517,8 +517,15 @@ TEST(PlannerTest, CheckerSeesEveryGeomTypeAndSelfCollision) {
     sim.Forward();
     checker.SetWorld(sim.data(), query);
     EXPECT_TRUE(checker.IsCollisionFree(r.q)) << checker.DescribeCollision(r.q);
+    // A geom resized through the edit API is rebuilt in the checker: grown, the lifted box reaches the arm again.
+    const int geom = scene->model()->body_geomadr[body];
+    scene->SetGeomSize(geom, sim::Vec3::Constant(0.6));
+    checker.SetWorld(sim.data(), query);
+    EXPECT_FALSE(checker.IsCollisionFree(r.q));
     scene->RestoreCompiled();
     sim.Forward();
+    checker.SetWorld(sim.data(), query);
+    EXPECT_FALSE(checker.IsCollisionFree(r.q));  // back where and as large as it was compiled
   }
   // Some random configurations fold the arm onto itself.
   checker.SetWorld(sim.data());
