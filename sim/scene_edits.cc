@@ -40,6 +40,17 @@ void RequireFinite(const char* what, const double* v, int n) {
   }
 }
 
+// Writes a pose into MuJoCo's pos (3) and quat (4, wxyz) arrays, the quaternion normalised.
+void WritePose(const Vec3& position, const Quat& orientation, mjtNum* pos, mjtNum* quat) {
+  RequireFinite("a position", position.data(), 3);
+  const Quat n = orientation.normalized();
+  for (int k = 0; k < 3; ++k) pos[k] = position[k];
+  quat[0] = n.w();
+  quat[1] = n.x();
+  quat[2] = n.y();
+  quat[3] = n.z();
+}
+
 }  // namespace
 
 void Scene::SnapshotCompiled() {
@@ -124,13 +135,7 @@ int Scene::MaterialId(const std::string& name) const {
 void Scene::SetStaticBodyPose(int body, const Vec3& position, const Quat& orientation) {
   CheckId("body", body, model_->nbody);
   if (model_->body_jntnum[body] != 0) throw std::invalid_argument("body '" + BodyName(body) + "' is not static");
-  RequireFinite("a body position", position.data(), 3);
-  const Quat n = orientation.normalized();
-  for (int k = 0; k < 3; ++k) model_->body_pos[3 * body + k] = position[k];
-  model_->body_quat[4 * body] = n.w();
-  model_->body_quat[4 * body + 1] = n.x();
-  model_->body_quat[4 * body + 2] = n.y();
-  model_->body_quat[4 * body + 3] = n.z();
+  WritePose(position, orientation, model_->body_pos + 3 * body, model_->body_quat + 4 * body);
   ++revision_;
 }
 
@@ -221,13 +226,7 @@ void Scene::SetLightDiffuse(int light, const std::array<double, 3>& rgb) {
 
 void Scene::SetCameraPose(int camera, const Vec3& position, const Quat& orientation) {
   CheckId("camera", camera, model_->ncam);
-  RequireFinite("a camera position", position.data(), 3);
-  const Quat n = orientation.normalized();
-  for (int k = 0; k < 3; ++k) model_->cam_pos[3 * camera + k] = position[k];
-  model_->cam_quat[4 * camera] = n.w();
-  model_->cam_quat[4 * camera + 1] = n.x();
-  model_->cam_quat[4 * camera + 2] = n.y();
-  model_->cam_quat[4 * camera + 3] = n.z();
+  WritePose(position, orientation, model_->cam_pos + 3 * camera, model_->cam_quat + 4 * camera);
   ++revision_;
 }
 

@@ -41,16 +41,9 @@ struct CylinderShape {
   sim::Rgba rgba = kDefaultGrey;
   std::optional<double> mass = std::nullopt;
 };
-// A capsule: a cylinder of `half_length` along local z with hemispherical caps of `radius`.
-struct CapsuleShape {
-  std::string name;
-  double radius;
-  double half_length;
-  sim::Vec3 pos = sim::Vec3::Zero();
-  sim::Quat quat = sim::Quat::Identity();
-  sim::Rgba rgba = kDefaultGrey;
-  std::optional<double> mass = std::nullopt;
-};
+// A capsule: a cylinder of `half_length` along local z with hemispherical caps of `radius`; the
+// same fields as a cylinder.
+using CapsuleShape = CylinderShape;
 struct SphereShape {
   std::string name;
   double radius;
