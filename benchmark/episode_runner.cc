@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "benchmark/gif.h"
+#include "perturbations/factor.h"
 #include "sim/mujoco_guard.h"
 #include "sim/observation.h"
 #include "sim/renderer.h"
@@ -80,7 +81,6 @@ EpisodeRecord PlannedRecord(const RunnerOptions& options, const EpisodeSpec& spe
   r.protocol = spec.protocol;
   r.setting = spec.setting;
   r.perturbations = spec.perturbations;
-  r.perturbations_applied = false;
   r.task = spec.task;
   r.variation_mode = spec.variation >= 0 ? "fixed" : "all";
   r.variation = spec.variation >= 0 ? spec.variation : -1;
@@ -174,6 +174,7 @@ struct EpisodeRunner::World {
   std::unique_ptr<tasks::TaskWorld> world;
   std::unique_ptr<sim::Renderer> observer;  // the protocol's cameras (null if the policy takes no images)
   std::unique_ptr<sim::Renderer> video;     // front RGB for GIFs (null without --video)
+  std::vector<std::string> perturbations;   // the factors the world's modifiers apply
 };
 
 EpisodeRunner::EpisodeRunner(RunnerOptions options) : options_(std::move(options)) {
@@ -312,6 +313,10 @@ struct EpisodeRunner::Episode {
       Fail(Failure::kResetFailed, e.what());
     }
     r.timings.reset_s = Seconds(t_reset);
+    if (r.failure == Failure::kNone && !spec.perturbations.empty()) {
+      r.perturbations_applied = true;
+      r.perturbation_parameters = world.episode().applied;
+    }
     sim::TakeMujocoWarnings();
   }
 
@@ -466,6 +471,14 @@ EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
   if (r.variation >= n_var) {
     throw SetupError("variation " + std::to_string(r.variation) + " of task " + spec.task +
                      " is out of range; expected 0.." + std::to_string(n_var - 1));
+  }
+  if (w.perturbations != spec.perturbations) {
+    try {
+      w.world->set_modifiers(perturbations::MakeModifiers(spec.perturbations, w.world->task()));
+    } catch (const std::invalid_argument& e) {
+      throw SetupError(e.what());
+    }
+    w.perturbations = spec.perturbations;
   }
   if (!calls_ && options_.act_timeout_s > 0) calls_ = std::make_unique<CallThread>();
   Episode episode(*this, spec, w, r);

@@ -23,7 +23,7 @@ namespace mjbench::benchmark {
 struct EpisodeSpec {
   std::string protocol = "eval";
   std::string setting;
-  std::vector<std::string> perturbations;  // recorded, not applied yet
+  std::vector<std::string> perturbations;  // canonical COLOSSEUM factors applied to the scene
   std::string task;
   int variation = -1;  // -1: tasks::VariationForSeed(seed)
   int episode = 0;

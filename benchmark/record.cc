@@ -157,6 +157,7 @@ json ToJson(const EpisodeRecord& r) {
               {"setting", r.setting},
               {"perturbations", r.perturbations},
               {"perturbations_applied", r.perturbations_applied},
+              {"perturbation_parameters", r.perturbation_parameters},
               {"task", r.task},
               {"variation_mode", r.variation_mode},
               {"variation", r.variation},
@@ -189,6 +190,8 @@ EpisodeRecord RecordFromJson(const json& j) {
   r.setting = GetOr<std::string>(j, "setting", "");
   r.perturbations = GetOr<std::vector<std::string>>(j, "perturbations", {});
   r.perturbations_applied = GetOr<bool>(j, "perturbations_applied", false);
+  r.perturbation_parameters =
+      GetOr<std::map<std::string, std::map<std::string, std::vector<double>>>>(j, "perturbation_parameters", {});
   r.task = Get<std::string>(j, "task");
   r.variation_mode = GetOr<std::string>(j, "variation_mode", "all");
   r.variation = AtLeast(Get<int>(j, "variation"), -1, "variation");

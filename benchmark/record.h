@@ -66,7 +66,10 @@ struct EpisodeRecord {
   std::string protocol;                                // protocol name ("eval" for `mjbench eval`)
   std::string setting;                                 // protocol setting (COLOSSEUM factor), "" if none
   std::vector<std::string> perturbations;              // canonical COLOSSEUM factors
-  bool perturbations_applied = false;                  // false: recorded but not yet applied to the scene
+  bool perturbations_applied = false;                  // false: not applied (records before factors existed)
+  // What each factor set in the episode's scene (tasks::Episode::applied): factor -> parameter
+  // (a body, a camera's rotation or offset, "rgb") -> values (colours, scales, kg, radians, metres).
+  std::map<std::string, std::map<std::string, std::vector<double>>> perturbation_parameters;
   std::string task;
   std::string variation_mode = "all";  // "all" (drawn from the seed) or "fixed"
   int variation = 0;

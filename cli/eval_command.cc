@@ -8,6 +8,7 @@
 #include "benchmark/sweep.h"
 #include "cli/commands.h"
 #include "cli/policy_run_args.h"
+#include "perturbations/factor.h"
 #include "perturbations/factors.h"
 #include "policy/registry.h"
 #include "sim/scene.h"
@@ -33,6 +34,9 @@ void RunEval(const EvalArgs& args) {
   benchmark::Setting setting;
   setting.perturbations = perturbations::ParseFactors(args.perturb);
   setting.name = perturbations::SettingName(setting.perturbations);
+  // A factor that does not apply to the task (or is not implemented yet) is refused here, before
+  // any record is written.
+  perturbations::MakeModifiers(setting.perturbations, *task);
   if (args.variation != "all") {
     const int n = task->variation_count();
     try {
@@ -67,7 +71,7 @@ void RunEval(const EvalArgs& args) {
   std::printf("\n");
   for (const auto& [reason, count] : s.failures) std::printf("  %-18s %d\n", reason.c_str(), count);
   if (!setting.perturbations.empty()) {
-    std::printf("perturbations %s recorded but not applied to the scene (not implemented yet)\n",
+    std::printf("perturbed by %s (the values each episode drew are in its record's perturbation_parameters)\n",
                 Join(setting.perturbations).c_str());
   }
   std::printf("records in %s/%s\n", args.run.out.c_str(), benchmark::RecordsFileName(0, 1).c_str());
@@ -81,8 +85,8 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
   cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
   cmd->add_option("--perturb", args->perturb,
-                  "COLOSSEUM factors, comma-separated: " + Join(perturbations::FactorNames()) +
-                      ". Validated and recorded, NOT applied to the scene yet")
+                  "COLOSSEUM factors applied to every episode, comma-separated: " + Join(perturbations::FactorNames()) +
+                      " (All: every factor that applies to the task)")
       ->delimiter(',');
   AddPolicyRunOptions(cmd, args->run, "Policy checkpoint file (its hash goes into the records)",
                       "Output directory (records-0of1.jsonl; re-running resumes)");

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "perturbations/factor.h"
+#include "perturbations/factors.h"
 #include "sim/example_scene.h"
 #include "sim/image_io.h"
 #include "sim/observation.h"
@@ -29,6 +31,7 @@ struct RenderArgs {
   int size = 128;
   uint64_t seed = 0;
   bool pretty = false;
+  std::vector<std::string> perturb;
 };
 
 nlohmann::json CameraJson(const sim::CameraModel& c) {
@@ -56,6 +59,10 @@ void RunRender(const RenderArgs& args) {
   std::unique_ptr<sim::Scene> example_scene;
   std::unique_ptr<sim::Simulation> example_sim;
   std::unique_ptr<tasks::TaskWorld> world;
+  const std::vector<std::string> factors = perturbations::ParseFactors(args.perturb);
+  if (args.task.empty() && !factors.empty()) {
+    throw std::invalid_argument("--perturb needs --task: the example scene has no COLOSSEUM objects");
+  }
   if (args.task.empty()) {
     sim::SceneBuilder builder(options);
     sim::AddExampleBlocks(builder, args.seed);
@@ -65,6 +72,7 @@ void RunRender(const RenderArgs& args) {
     tasks::TaskWorldOptions world_options;
     world_options.scene = options;
     world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(args.task), world_options);
+    world->set_modifiers(perturbations::MakeModifiers(factors, world->task()));
     world->Reset(args.variation, args.seed);
     std::printf("%s, variation %d, seed %llu: \"%s\"\n", args.task.c_str(), args.variation,
                 static_cast<unsigned long long>(args.seed), world->Instructions().at(0).c_str());
@@ -90,6 +98,14 @@ void RunRender(const RenderArgs& args) {
     std::ofstream(base + "_camera.json") << j.dump(2) << "\n";
     std::printf("%s: %s_{rgb,depth,mask}.png, %s_camera.json\n", f.camera.name.c_str(), base.c_str(), base.c_str());
   }
+  if (!factors.empty()) {
+    const std::string path = args.out + "/perturbations.json";
+    std::ofstream(path)
+        << nlohmann::json{{"perturbations", factors}, {"perturbation_parameters", world->episode().applied}}.dump(2)
+        << "\n";
+    std::printf("perturbed by %s: the values drawn are in %s\n", perturbations::JoinNames(factors).c_str(),
+                path.c_str());
+  }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("rendered %zu cameras at %dx%d (seed %llu, %s) into %s in %.2f s\n", obs.cameras.size(), args.size,
               args.size, static_cast<unsigned long long>(args.seed), sim::GlContext::BackendName(), args.out.c_str(),
@@ -111,6 +127,11 @@ void AddRenderCommand(CLI::App& app) {
   cmd->add_option("--task", args->task, "Render this task's initial scene instead of the example scene");
   cmd->add_option("--variation", args->variation, "Task variation")->check(IntegerAtLeast(0));
   cmd->add_flag("--pretty", args->pretty, "Shadows and anti-aliasing (slow on software GL)");
+  cmd->add_option("--perturb", args->perturb,
+                  "With --task: COLOSSEUM factors, comma-separated (" +
+                      perturbations::JoinNames(perturbations::FactorNames()) +
+                      "); drawn from --seed as an evaluation episode with that seed would draw them")
+      ->delimiter(',');
   cmd->callback([args] { RunRender(*args); });
 }
 

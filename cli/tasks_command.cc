@@ -1,5 +1,6 @@
 // mjbench tasks [show T | check T]: what tasks exist, their suites, variations and instructions;
 // whether a task's expert solves its seeded episodes.
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -8,6 +9,9 @@
 
 #include "benchmark/protocol.h"
 #include "cli/commands.h"
+#include "perturbations/factor.h"
+#include "perturbations/factors.h"
+#include "perturbations/task_factors.h"
 #include "sim/mujoco_guard.h"
 #include "sim/simulation.h"
 #include "tasks/registry.h"
@@ -30,11 +34,17 @@ void ShowTask(const std::string& name) {
   const auto [lo, hi] = task->base_rotation_bounds();
   std::printf("%s: %d variations; suites: %s; base rotation [%.3f, %.3f] rad\n", name.c_str(), task->variation_count(),
               Join(benchmark::SuitesOf(name), ", ").c_str(), lo, hi);
-  const tasks::ColosseumObjects objects = task->colosseum_objects();
-  if (!objects.manipulated.empty() || !objects.receivers.empty()) {
-    std::printf("COLOSSEUM objects: manipulated [%s], receivers [%s]\n", Join(objects.manipulated, ", ").c_str(),
-                Join(objects.receivers, ", ").c_str());
+  const perturbations::TaskFactors factors = perturbations::FactorsOf(*task);
+  std::printf("COLOSSEUM objects (%s): manipulated [%s], receivers [%s]\n",
+              factors.from_colosseum ? "COLOSSEUM's config" : "declared by the task, COLOSSEUM's default ranges",
+              Join(factors.mo_color.bodies, ", ").c_str(), Join(factors.ro_color.bodies, ", ").c_str());
+  const std::vector<std::string> implemented = perturbations::ImplementedFactors();
+  std::vector<std::string> applied, missing;
+  for (const std::string& f : perturbations::ApplicableFactors(factors)) {
+    (std::count(implemented.begin(), implemented.end(), f) ? applied : missing).push_back(f);
   }
+  std::printf("  perturbation factors: %s\n", Join(applied, ", ").c_str());
+  if (!missing.empty()) std::printf("  not implemented yet: %s\n", Join(missing, ", ").c_str());
   for (int v = 0; v < task->variation_count(); ++v) {
     std::printf("variation %d:\n", v);
     for (const std::string& s : task->Instructions(v)) std::printf("  - %s\n", s.c_str());
@@ -46,6 +56,7 @@ struct CheckArgs {
   int episodes = 10;
   int variation = -1;  // -1: drawn from each episode's seed
   std::string split = "test";
+  std::vector<std::string> perturb;
 };
 
 // How one expert episode went: reason "" on success, else the failure's name (a planner action
@@ -96,7 +107,9 @@ void CheckTask(const CheckArgs& args) {
     throw std::invalid_argument("--variation " + std::to_string(args.variation) + ": task " + args.task +
                                 " has variations 0.." + std::to_string(n_var - 1));
   }
+  const std::vector<std::string> factors = perturbations::ParseFactors(args.perturb);
   tasks::TaskWorld world(std::move(task));
+  world.set_modifiers(perturbations::MakeModifiers(factors, world.task()));
   int successes = 0;
   std::map<std::string, int> failures;
   for (int k = 0; k < args.episodes; ++k) {
@@ -113,8 +126,8 @@ void CheckTask(const CheckArgs& args) {
     }
     std::fflush(stdout);
   }
-  std::printf("%s (%s split): %d/%d expert successes", args.task.c_str(), tasks::SplitName(split), successes,
-              args.episodes);
+  std::printf("%s (%s split%s%s): %d/%d expert successes", args.task.c_str(), tasks::SplitName(split),
+              factors.empty() ? "" : ", perturbed by ", Join(factors, "+").c_str(), successes, args.episodes);
   std::string counts;
   for (const auto& [reason, count] : failures)
     counts += (counts.empty() ? "" : ", ") + reason + " " + std::to_string(count);
@@ -140,6 +153,8 @@ void AddTasksCommand(CLI::App& app) {
   check->add_option("--variation", check_args->variation, "Variation index (default: drawn from each seed)")
       ->check(IntegerAtLeast(0));
   check->add_option("--split", check_args->split, "Seed split: train or test")->check(CLI::IsMember({"train", "test"}));
+  check->add_option("--perturb", check_args->perturb, "COLOSSEUM factors applied to every episode, comma-separated")
+      ->delimiter(',');
   check->callback([check_args] { CheckTask(*check_args); });
   cmd->callback([cmd] {
     if (cmd->get_subcommands().empty()) ListTasks();

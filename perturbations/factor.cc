@@ -7,19 +7,18 @@
 #include "perturbations/factors.h"
 
 namespace mjbench::perturbations {
+
+// The factors of this folder (scene_factors.cc).
+std::map<std::string, FactorFactory> BuiltinFactors();
+
 namespace {
 
 std::map<std::string, FactorFactory>& Registry() {
-  static std::map<std::string, FactorFactory> registry;
+  static std::map<std::string, FactorFactory> registry = BuiltinFactors();
   return registry;
 }
 
 }  // namespace
-
-Targets TargetsOf(const tasks::Task& task) {
-  const tasks::ColosseumObjects o = task.colosseum_objects();
-  return {o.manipulated, o.receivers};
-}
 
 void RegisterFactor(const std::string& name, FactorFactory factory) {
   const auto& names = FactorNames();
@@ -39,12 +38,16 @@ std::vector<std::string> ImplementedFactors() {
 
 std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std::vector<std::string>& factors,
                                                                        const tasks::Task& task) {
+  if (factors.empty()) return {};
+  const TaskFactors config = FactorsOf(task);
+  const std::vector<std::string> applicable = ApplicableFactors(config);
   std::vector<std::string> wanted;
   for (const std::string& f : factors) {
     if (f == "All") {
-      for (const std::string& n : FactorNames()) {
-        if (n != "All") wanted.push_back(n);
-      }
+      wanted.insert(wanted.end(), applicable.begin(), applicable.end());
+    } else if (std::find(applicable.begin(), applicable.end(), f) == applicable.end()) {
+      throw std::invalid_argument("factor " + f + " does not apply to task " + task.name() +
+                                  " (it has no objects for it); factors that apply: " + JoinNames(applicable));
     } else {
       wanted.push_back(f);
     }
@@ -58,9 +61,8 @@ std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std
     throw std::invalid_argument("perturbation factors not implemented yet: " + JoinNames(missing) + "; implemented: " +
                                 (implemented.empty() ? std::string("none") : JoinNames(implemented)));
   }
-  const Targets targets = TargetsOf(task);
   std::vector<std::shared_ptr<const tasks::SceneModifier>> out;
-  for (const std::string& f : wanted) out.push_back(Registry().at(f)(targets));
+  for (const std::string& f : wanted) out.push_back(Registry().at(f)(config));
   return out;
 }
 

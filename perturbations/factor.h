@@ -5,10 +5,11 @@
 // stream (seeded from the episode seed and its name) and edits the scene through sim::Scene's
 // edit API, before the task's InitEpisode() (sizes, masses, distractors: what the task's placement
 // and expert must see) or after it (colours and textures the task's set-up would overwrite).
-// What it edits is chosen from the task's COLOSSEUM targets (Targets below).
+// What it edits, and by how much, is the task's TaskFactors (task_factors.h). What it set goes
+// into Episode::applied under its name, and from there into the episode's record.
 //
-// Adding a factor: a class deriving from Factor in this folder, registered with RegisterFactor()
-// under its COLOSSEUM name (factors.h).
+// Adding a factor: a class deriving from Factor in this folder, and a line in BuiltinFactors()
+// (scene_factors.cc) under its COLOSSEUM name (factors.h).
 #pragma once
 
 #include <functional>
@@ -16,38 +17,36 @@
 #include <string>
 #include <vector>
 
+#include "perturbations/task_factors.h"
 #include "tasks/task.h"
 #include "tasks/task_world.h"
 
 namespace mjbench::perturbations {
 
-// What COLOSSEUM perturbs in a task: its manipulated objects (MO) and receiver objects (RO), by
-// body name, as the task declares them (Task::colosseum_objects()).
-struct Targets {
-  std::vector<std::string> manipulated;
-  std::vector<std::string> receivers;
-};
-Targets TargetsOf(const tasks::Task& task);
-
 class Factor : public tasks::SceneModifier {
  public:
-  explicit Factor(Targets targets) : targets_(std::move(targets)) {}
-  const Targets& targets() const { return targets_; }
+  Factor(std::string name, TaskFactors config) : name_(std::move(name)), config_(std::move(config)) {}
+  std::string name() const override { return name_; }
+  const TaskFactors& config() const { return config_; }
 
  private:
-  Targets targets_;
+  std::string name_;
+  TaskFactors config_;
 };
 
-using FactorFactory = std::function<std::shared_ptr<const Factor>(const Targets&)>;
+using FactorFactory = std::function<std::shared_ptr<const Factor>(const TaskFactors&)>;
 
-// Registers the factory of a factor named as in FactorNames() (not "All"); replaces an earlier one.
+// Registers the factory of a factor named as in FactorNames() (not "All"); replaces an earlier one
+// (the built-in factors are registered before the first use of the registry).
 void RegisterFactor(const std::string& name, FactorFactory factory);
 // Names of the factors that can be applied (registered), in FactorNames() order.
 std::vector<std::string> ImplementedFactors();
 
-// The scene modifiers for a canonical factor list (ParseFactors) on a task: "All" expands to every
-// factor. Throws std::invalid_argument naming the factors that are not implemented yet (and the
-// ones that are), so that a perturbed evaluation never silently runs unperturbed.
+// The scene modifiers for a canonical factor list (ParseFactors) on a task: "All" expands to the
+// factors that apply to the task (ApplicableFactors). Throws std::invalid_argument, in one line,
+// for a factor that does not apply to the task (it has no such objects: COLOSSEUM does not run
+// that setting for it either), naming those that do, and for factors not implemented yet, so
+// that a perturbed evaluation never silently runs unperturbed.
 std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std::vector<std::string>& factors,
                                                                        const tasks::Task& task);
 

@@ -157,9 +157,13 @@ class Scene {
   // follows. Mass and inertia do not: SetBodyMass is a separate edit. Mesh and plane geoms throw.
   void SetGeomSize(int geom, const Vec3& size);
   void SetGeomFriction(int geom, const Vec3& friction);  // sliding, torsional, rolling
+  // MuJoCo combines two geoms' friction by taking the larger, unless one has the higher priority:
+  // then its own friction (and solver parameters) alone define their contacts.
+  void SetGeomPriority(int geom, int priority);
   // Mass of a body (> 0); its inertia scales by the same factor.
   void SetBodyMass(int body, double mass);
   void SetLightDiffuse(int light, const std::array<double, 3>& rgb);
+  void SetLightSpecular(int light, const std::array<double, 3>& rgb);
   // Pose of a camera relative to its body (the world for RLBench's fixed cameras).
   void SetCameraPose(int camera, const Vec3& position, const Quat& orientation);
   // Grasp welds: MuJoCo 2.2 keeps a weld's switch and its relative pose in the model. `relpose`

@@ -15,8 +15,8 @@ struct Scene::Compiled {
   std::vector<mjtNum> body_pos, body_quat, body_mass, body_subtreemass, body_inertia, body_invweight0;
   std::vector<mjtNum> dof_invweight0;
   std::vector<mjtNum> geom_size, geom_rbound, geom_friction;
-  std::vector<float> geom_rgba, mat_rgba, light_diffuse;
-  std::vector<int> geom_matid;
+  std::vector<float> geom_rgba, mat_rgba, light_diffuse, light_specular;
+  std::vector<int> geom_matid, geom_priority;
   std::vector<mjtNum> cam_pos, cam_quat, cam_pos0, cam_poscom0, cam_mat0;
   std::vector<mjtByte> eq_active;
   std::vector<mjtNum> eq_data;
@@ -68,8 +68,10 @@ void Scene::SnapshotCompiled() {
   c->geom_friction = Copy(m->geom_friction, 3 * m->ngeom);
   c->geom_rgba = Copy(m->geom_rgba, 4 * m->ngeom);
   c->geom_matid = Copy(m->geom_matid, m->ngeom);
+  c->geom_priority = Copy(m->geom_priority, m->ngeom);
   c->mat_rgba = Copy(m->mat_rgba, 4 * m->nmat);
   c->light_diffuse = Copy(m->light_diffuse, 3 * m->nlight);
+  c->light_specular = Copy(m->light_specular, 3 * m->nlight);
   c->cam_pos = Copy(m->cam_pos, 3 * m->ncam);
   c->cam_quat = Copy(m->cam_quat, 4 * m->ncam);
   c->cam_pos0 = Copy(m->cam_pos0, 3 * m->ncam);
@@ -95,8 +97,10 @@ void Scene::RestoreCompiled() {
   Put(c.geom_friction, m->geom_friction);
   Put(c.geom_rgba, m->geom_rgba);
   Put(c.geom_matid, m->geom_matid);
+  Put(c.geom_priority, m->geom_priority);
   Put(c.mat_rgba, m->mat_rgba);
   Put(c.light_diffuse, m->light_diffuse);
+  Put(c.light_specular, m->light_specular);
   Put(c.cam_pos, m->cam_pos);
   Put(c.cam_quat, m->cam_quat);
   Put(c.cam_pos0, m->cam_pos0);
@@ -200,6 +204,11 @@ void Scene::SetGeomFriction(int geom, const Vec3& friction) {
   for (int k = 0; k < 3; ++k) model_->geom_friction[3 * geom + k] = friction[k];
 }
 
+void Scene::SetGeomPriority(int geom, int priority) {
+  CheckId("geom", geom, model_->ngeom);
+  model_->geom_priority[geom] = priority;
+}
+
 void Scene::SetBodyMass(int body, double mass) {
   CheckId("body", body, model_->nbody);
   if (!(mass > 0) || !std::isfinite(mass)) {
@@ -221,7 +230,14 @@ void Scene::SetBodyMass(int body, double mass) {
 
 void Scene::SetLightDiffuse(int light, const std::array<double, 3>& rgb) {
   CheckId("light", light, model_->nlight);
+  RequireFinite("a light colour", rgb.data(), 3);
   for (int k = 0; k < 3; ++k) model_->light_diffuse[3 * light + k] = static_cast<float>(rgb[k]);
+}
+
+void Scene::SetLightSpecular(int light, const std::array<double, 3>& rgb) {
+  CheckId("light", light, model_->nlight);
+  RequireFinite("a light colour", rgb.data(), 3);
+  for (int k = 0; k < 3; ++k) model_->light_specular[3 * light + k] = static_cast<float>(rgb[k]);
 }
 
 void Scene::SetCameraPose(int camera, const Vec3& position, const Quat& orientation) {

@@ -98,6 +98,9 @@ class Episode {
   // Small per-episode facts a task keeps between InitEpisode, Success and Expert.
   std::map<std::string, int> choice;
   std::map<std::string, double> value;
+  // What the scene modifiers (perturbation factors) set this episode, for its record: modifier
+  // name -> parameter (a body, a camera, "rgb") -> values.
+  std::map<std::string, std::map<std::string, std::vector<double>>> applied;
 
  private:
   sim::Simulation& sim_;

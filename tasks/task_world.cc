@@ -126,6 +126,7 @@ bool TaskWorld::TryInitEpisode(sim::Rng& rng, std::vector<sim::Rng>& modifier_rn
   sim_->ResetHome();
   episode_->choice.clear();
   episode_->value.clear();
+  episode_->applied.clear();
   PlaceBase(rng);
   try {
     for (size_t i = 0; i < options_.modifiers.size(); ++i)

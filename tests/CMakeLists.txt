@@ -33,9 +33,16 @@ foreach(source ${MJBENCH_TASK_TESTS})
 endforeach()
 mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
 mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/perturbations_test.cc)
-  mjbench_test(perturbations_test perturbations_test.cc mjbench_perturbations)
-endif()
+# The demo tests write malformed HDF5 files with HDF5 itself.
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_include_directories(tasks_demo_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(tasks_demo_test PRIVATE ${HDF5_C_LIBRARIES})
+# Perturbation tests: every perturbations*_test.cc.
+file(GLOB MJBENCH_PERTURBATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/perturbations*_test.cc)
+foreach(source ${MJBENCH_PERTURBATION_TESTS})
+  get_filename_component(stem ${source} NAME_WE)
+  mjbench_test(${stem} ${source} mjbench_perturbations)
+endforeach()
 
 # Flow2Act (policy/flow2act): one binary per piece, and the model as a whole (builds with libtorch only).
 if(MJBENCH_WITH_TORCH)

@@ -69,6 +69,26 @@ TEST(RecordTest, RoundTripsThroughJsonExactly) {
   EXPECT_FALSE(r.mjbench_version.empty());
 }
 
+TEST(RecordTest, PerturbationParametersRoundTripAndOldRecordsHaveNone) {
+  EpisodeRecord r = Sample(1);
+  r.perturbations = {"MO_Color", "Camera_Pose"};
+  r.perturbations_applied = true;
+  r.perturbation_parameters = {{"MO_Color", {{"stick", {1.0, 0.5, 0.0}}}},
+                               {"Camera_Pose", {{"front.offset", {0.01, -0.1, 1.0 / 3.0}}}}};
+  const std::string line = SerializeRecord(r);
+  const EpisodeRecord back = RecordFromJson(nlohmann::json::parse(line));
+  EXPECT_EQ(back.perturbation_parameters, r.perturbation_parameters);
+  EXPECT_TRUE(back.perturbations_applied);
+  nlohmann::json old = nlohmann::json::parse(SerializeRecord(Sample(1)));
+  old.erase("perturbation_parameters");
+  old.erase("perturbations_applied");
+  const EpisodeRecord before = RecordFromJson(old);
+  EXPECT_TRUE(before.perturbation_parameters.empty());
+  EXPECT_FALSE(before.perturbations_applied);
+  old["perturbation_parameters"] = {{"MO_Color", "red"}};
+  EXPECT_THROW(RecordFromJson(old), std::exception);
+}
+
 TEST(RecordTest, MissingFieldIsNamed) {
   nlohmann::json j = ToJson(Sample(0));
   j.erase("task");

@@ -268,31 +268,43 @@ TEST_F(SweepTest, BadInputsGiveClearErrors) {
                Lines(root_ / "errors" / RecordsFileName(0, 1)) > 0);
 }
 
-TEST_F(SweepTest, EvalRecordsPerturbationsWithoutApplyingThem) {
+TEST_F(SweepTest, EvalAppliesPerturbationsAndRecordsWhatTheyDrew) {
   const fs::path dir = root_ / "eval";
   const Output o = Mjbench(
-      "eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
+      "eval --task reach_and_drag --policy oracle --episodes 2 --perturb mo_color --size 32 "
       "--cameras front --episode-length 3 --policy-opt= --out " +
       dir.string());
   // "--policy-opt=" is an empty option: rejected.
   EXPECT_NE(o.status, 0);
+  // A factor the task has no objects for is refused before anything is written.
+  const Output none = Mjbench(
+      "eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 --cameras front --out " +
+      dir.string());
+  EXPECT_NE(none.status, 0);
+  EXPECT_NE(none.text.find("MO_Color does not apply to task reach_target"), std::string::npos) << none.text;
+  EXPECT_FALSE(fs::exists(dir / RecordsFileName(0, 1)));
+
   const Output e = Mjbench(
-      "eval --task reach_target --policy oracle --episodes 2 --perturb mo_color --size 32 "
+      "eval --task reach_and_drag --policy oracle --episodes 2 --perturb mo_color,camera_pose --size 32 "
       "--cameras front --episode-length 3 --checkpoint " +
       protocol_ + " --out " + dir.string());
   ASSERT_EQ(e.status, 0) << e.text;
-  EXPECT_NE(e.text.find("not applied"), std::string::npos) << e.text;
+  EXPECT_NE(e.text.find("perturbed by MO_Color, Camera_Pose"), std::string::npos) << e.text;
   const RecordSet set = ReadRecords({dir.string()});
   ASSERT_EQ(set.records.size(), 2u);
   for (const EpisodeRecord& r : set.records) {
-    EXPECT_TRUE(r.success) << r.failure_detail;
     EXPECT_EQ(r.protocol, "eval");
-    EXPECT_EQ(r.setting, "mo_color");
-    EXPECT_EQ(r.perturbations, std::vector<std::string>{"MO_Color"});
-    EXPECT_FALSE(r.perturbations_applied);
+    EXPECT_EQ(r.setting, "mo_color+camera_pose");
+    EXPECT_EQ(r.perturbations, (std::vector<std::string>{"MO_Color", "Camera_Pose"}));
+    EXPECT_TRUE(r.perturbations_applied);
+    ASSERT_EQ(r.perturbation_parameters.count("MO_Color"), 1u);
+    EXPECT_EQ(r.perturbation_parameters.at("MO_Color").at("stick").size(), 3u);
+    EXPECT_EQ(r.perturbation_parameters.at("Camera_Pose").at("front.offset").size(), 3u);
     EXPECT_EQ(r.checkpoint, protocol_);
     EXPECT_EQ(r.checkpoint_hash, FileHash(protocol_));
   }
+  // Two episodes, two scenes: their draws differ.
+  EXPECT_NE(set.records[0].perturbation_parameters, set.records[1].perturbation_parameters);
 }
 
 // Integer flags that are not integers in range get one short line naming the flag and the value.

@@ -41,16 +41,12 @@ TEST(FactorNamesTest, ParseCanonicalisesAndRejectsUnknownNamesListingTheValidOne
 // (after the task's own colours) and records the draw.
 class TintManipulated : public Factor {
  public:
-  TintManipulated(Targets targets, std::string name) : Factor(std::move(targets)), name_(std::move(name)) {}
-  std::string name() const override { return name_; }
+  TintManipulated(std::string name, TaskFactors config) : Factor(std::move(name), std::move(config)) {}
   void AfterTaskInit(tasks::Episode& episode, sim::Rng& rng) const override {
     const double red = rng.Uniform();
-    episode.value[name_] = red;
-    for (const std::string& body : targets().manipulated) episode.SetBodyColor(body, {red, 1.0, 0.0, 1.0});
+    episode.value[name()] = red;
+    for (const std::string& body : config().mo_color.bodies) episode.SetBodyColor(body, {red, 1.0, 0.0, 1.0});
   }
-
- private:
-  std::string name_;
 };
 
 std::vector<float> Colors(tasks::TaskWorld& world) {
@@ -65,15 +61,17 @@ std::vector<double> State(tasks::TaskWorld& world) {
 
 TEST(FactorRegistryTest, UnimplementedFactorsAreRefusedByName) {
   const auto task = tasks::MakeTask("close_jar");
-  const std::string e = ErrorOf([&] { MakeModifiers({"Light_Color"}, *task); });
-  EXPECT_NE(e.find("Light_Color"), std::string::npos) << e;
+  const std::string e = ErrorOf([&] { MakeModifiers({"MO_Texture"}, *task); });
+  EXPECT_NE(e.find("MO_Texture"), std::string::npos) << e;
   EXPECT_NE(e.find("not implemented"), std::string::npos) << e;
+  EXPECT_NE(e.find("Light_Color"), std::string::npos) << e;  // among the implemented ones
   EXPECT_TRUE(MakeModifiers({}, *task).empty());
   EXPECT_THROW(RegisterFactor("Gravity", nullptr), std::invalid_argument);
 }
 
 TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextReset) {
-  RegisterFactor("MO_Color", [](const Targets& t) { return std::make_shared<TintManipulated>(t, "MO_Color"); });
+  // Registered under a name no built-in factor has yet, on close_jar's declared objects.
+  RegisterFactor("Distractor", [](const TaskFactors& c) { return std::make_shared<TintManipulated>("Distractor", c); });
   const uint64_t seed = tasks::EpisodeSeed("close_jar", tasks::Split::kTest, 3);
   tasks::TaskWorld fresh(tasks::MakeTask("close_jar"));
   fresh.Reset(2, seed);
@@ -81,7 +79,7 @@ TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextRese
   const std::vector<double> fresh_state = State(fresh);
 
   tasks::TaskWorld world(tasks::MakeTask("close_jar"));
-  world.set_modifiers(MakeModifiers({"MO_Color"}, world.task()));
+  world.set_modifiers(MakeModifiers({"Distractor"}, world.task()));
   world.Reset(2, seed);
   const int lid = world.scene().BodyId("lid");
   const int lid_geom = world.scene().GeomId("lid_disc");
@@ -89,9 +87,9 @@ TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextRese
   EXPECT_FLOAT_EQ(world.scene().model()->geom_rgba[4 * lid_geom + 1], 1.0f);  // the factor's green
   EXPECT_NE(Colors(world), fresh_colors);
   // The same seed gives the same perturbed episode.
-  const double draw = world.episode().value.at("MO_Color");
+  const double draw = world.episode().value.at("Distractor");
   world.Reset(2, seed);
-  EXPECT_EQ(world.episode().value.at("MO_Color"), draw);
+  EXPECT_EQ(world.episode().value.at("Distractor"), draw);
 
   // An unperturbed reset after a perturbed one is a fresh episode, bit for bit.
   world.set_modifiers({});
@@ -104,14 +102,14 @@ TEST(FactorRegistryTest, EachModifierDrawsFromItsOwnStream) {
   EXPECT_NE(tasks::ModifierSeed(7, "MO_Color"), tasks::ModifierSeed(7, "RO_Color"));
   EXPECT_NE(tasks::ModifierSeed(7, "MO_Color"), tasks::ModifierSeed(8, "MO_Color"));
   const uint64_t seed = tasks::EpisodeSeed("close_jar", tasks::Split::kTest, 5);
-  const Targets none;
+  const TaskFactors none;
   tasks::TaskWorld world(tasks::MakeTask("close_jar"));
-  world.set_modifiers({std::make_shared<TintManipulated>(none, "MO_Color")});
+  world.set_modifiers({std::make_shared<TintManipulated>("MO_Color", none)});
   world.Reset(0, seed);
   const double alone = world.episode().value.at("MO_Color");
   // Another modifier before it changes neither its draw nor the task's scene.
   world.set_modifiers(
-      {std::make_shared<TintManipulated>(none, "RO_Color"), std::make_shared<TintManipulated>(none, "MO_Color")});
+      {std::make_shared<TintManipulated>("RO_Color", none), std::make_shared<TintManipulated>("MO_Color", none)});
   world.Reset(0, seed);
   EXPECT_EQ(world.episode().value.at("MO_Color"), alone);
   EXPECT_NE(world.episode().value.at("RO_Color"), alone);

@@ -238,6 +238,9 @@ TEST(SceneEditTest, EditsChangeWhatTheyClaimAndRestoreBitForBit) {
   // Friction and mass read back; inertia scales with the mass.
   scene->SetGeomFriction(geom, Vec3(0.3, 0.01, 0.001));
   EXPECT_DOUBLE_EQ(m->geom_friction[3 * geom], 0.3);
+  const int priority = m->geom_priority[geom];
+  scene->SetGeomPriority(geom, priority + 1);
+  EXPECT_EQ(m->geom_priority[geom], priority + 1);
   const double mass = m->body_mass[body], inertia = m->body_inertia[3 * body];
   scene->SetBodyMass(body, 2 * mass);
   EXPECT_DOUBLE_EQ(m->body_mass[body], 2 * mass);
@@ -246,8 +249,11 @@ TEST(SceneEditTest, EditsChangeWhatTheyClaimAndRestoreBitForBit) {
   // Light: a darker light gives a darker image.
   ASSERT_GT(m->nlight, 0);
   const double bright = MeanBrightness(render());
+  const float specular = m->light_specular[0];
   for (int l = 0; l < m->nlight; ++l) scene->SetLightDiffuse(l, {0.05, 0.05, 0.05});
   EXPECT_LT(MeanBrightness(render()), bright - 5);
+  scene->SetLightSpecular(0, {0.7, 0.7, 0.7});
+  EXPECT_FLOAT_EQ(m->light_specular[0], 0.7f);
 
   // Camera pose: the extrinsics follow the camera.
   const int cam = scene->CameraId("front");
@@ -276,6 +282,8 @@ TEST(SceneEditTest, EditsChangeWhatTheyClaimAndRestoreBitForBit) {
   scene->RestoreCompiled();
   EXPECT_DOUBLE_EQ(m->body_mass[body], mass);
   EXPECT_DOUBLE_EQ(m->geom_size[3 * geom], kBoxHalfX);
+  EXPECT_EQ(m->geom_priority[geom], priority);
+  EXPECT_EQ(m->light_specular[0], specular);
   const CameraFrame restored = render();
   EXPECT_EQ(restored.rgb, compiled.rgb);
   EXPECT_EQ(restored.depth, compiled.depth);

@@ -1,0 +1,92 @@
+#include "perturbations/task_factors.h"
+
+#include <map>
+
+#include "perturbations/factors.h"
+
+namespace mjbench::perturbations {
+namespace {
+
+// COLOSSEUM's configs for the tasks of its 20 that are registered here, with its targets mapped
+// to our body names and its ranges as written (robot-colosseum, colosseum/assets/configs).
+std::map<std::string, TaskFactors> ColosseumConfigs() {
+  std::map<std::string, TaskFactors> c;
+
+  // open_drawer.yaml: the cabinet's colour (frame, legs and the three drawers, one colour each)
+  // and the frame's size in [0.75, 1]; no receiver, no texture, friction or mass factor.
+  TaskFactors open_drawer;
+  open_drawer.mo_color = {{"drawer_frame", "drawer_bottom", "drawer_middle", "drawer_top"}, false};
+  open_drawer.mo_size = {{"drawer_frame"}, 0.75, 1.0, false};
+  c["open_drawer"] = open_drawer;
+
+  // reach_and_drag.yaml: the stick is the manipulated object, the cube the receiver (it is what
+  // the stick drags); textures with cube mapping at uv 0.1; the cube's friction and mass.
+  TaskFactors reach_and_drag;
+  reach_and_drag.mo_color = {{"stick"}, false};
+  reach_and_drag.ro_color = {{"cube"}, false};
+  reach_and_drag.mo_texture = {{"stick"}, false};
+  reach_and_drag.ro_texture = {{"cube"}, false};
+  reach_and_drag.mo_size = {{"stick"}, 0.8, 1.1, false};
+  reach_and_drag.ro_size = {{"cube"}, 0.5, 1.0, false};
+  reach_and_drag.friction = {{"cube"}, 0.75, 1.0, true};
+  reach_and_drag.mass = {{"cube"}, 0.5, 2.5, false};
+  c["reach_and_drag"] = reach_and_drag;
+
+  for (auto& [name, f] : c) {
+    f.task = name;
+    f.from_colosseum = true;
+  }
+  return c;
+}
+
+}  // namespace
+
+TaskFactors FactorsOf(const tasks::Task& task) {
+  static const std::map<std::string, TaskFactors> configs = ColosseumConfigs();
+  if (auto it = configs.find(task.name()); it != configs.end()) return it->second;
+
+  // A task COLOSSEUM does not cover: its colour, texture and size factors act on the declared
+  // objects with COLOSSEUM's code defaults (one draw per object, scale U(0.75, 1.25)); friction
+  // and mass act on the manipulated objects, friction in [0.75, 1] as in every COLOSSEUM config
+  // that has it. COLOSSEUM's masses are absolute per object (0.1-0.5 kg for a hockey ball, 1-15 kg
+  // for a block) with no default to copy, so here the object's own mass is scaled by U(0.5, 2).
+  const tasks::ColosseumObjects declared = task.colosseum_objects();
+  TaskFactors f;
+  f.task = task.name();
+  f.mo_color = {declared.manipulated, false};
+  f.ro_color = {declared.receivers, false};
+  f.mo_texture = {declared.manipulated, false};
+  f.ro_texture = {declared.receivers, false};
+  f.mo_size = {declared.manipulated, kDefaultScaleRange[0], kDefaultScaleRange[1], false};
+  f.ro_size = {declared.receivers, kDefaultScaleRange[0], kDefaultScaleRange[1], false};
+  f.friction = {declared.manipulated, kDefaultFrictionRange[0], kDefaultFrictionRange[1], true};
+  f.mass = {declared.manipulated, kDefaultRelativeMassRange[0], kDefaultRelativeMassRange[1], false};
+  f.mass_relative = true;
+  return f;
+}
+
+std::vector<std::string> ApplicableFactors(const TaskFactors& f) {
+  const std::map<std::string, bool> applies = {
+      {"MO_Color", !f.mo_color.bodies.empty()},
+      {"RO_Color", !f.ro_color.bodies.empty()},
+      {"MO_Texture", !f.mo_texture.bodies.empty()},
+      {"RO_Texture", !f.ro_texture.bodies.empty()},
+      {"MO_Size", !f.mo_size.bodies.empty()},
+      {"RO_Size", !f.ro_size.bodies.empty()},
+      {"Light_Color", true},
+      {"Table_Color", true},
+      {"Table_Texture", true},
+      {"Distractor", f.distractors > 0},
+      {"Background_Texture", true},
+      {"Camera_Pose", f.camera_pose},
+      {"Object_Friction", !f.friction.bodies.empty()},
+      {"Object_Mass", !f.mass.bodies.empty()},
+  };
+  std::vector<std::string> out;
+  for (const std::string& name : FactorNames()) {
+    if (auto it = applies.find(name); it != applies.end() && it->second) out.push_back(name);
+  }
+  return out;
+}
+
+}  // namespace mjbench::perturbations

@@ -1,0 +1,305 @@
+// COLOSSEUM's factors on real task scenes: each changes what it claims and nothing else (read back
+// from the model, and seen in the front camera's pixels under the body masks), the same seed gives
+// the same perturbed episode bit for bit, factors draw from independent streams, and the next
+// unperturbed reset equals a fresh episode.
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "perturbations/factor.h"
+#include "perturbations/task_factors.h"
+#include "sim/renderer.h"
+#include "tasks/colors.h"
+#include "tasks/registry.h"
+#include "tasks/task_world.h"
+
+namespace mjbench::perturbations {
+namespace {
+
+constexpr int kVariation = 0;
+
+uint64_t Seed(const std::string& task, int k = 2) { return tasks::EpisodeSeed(task, tasks::Split::kTest, k); }
+
+// The model fields the factors may edit, and the state: equal snapshots mean equal episodes.
+struct Snapshot {
+  std::vector<float> geom_rgba, light_diffuse, light_specular;
+  std::vector<double> geom_friction, body_mass, body_inertia, cam_pos, cam_quat, qpos;
+  std::vector<int> geom_priority, geom_matid;
+  bool operator==(const Snapshot&) const = default;
+};
+
+template <typename T>
+std::vector<T> Array(const T* p, int n) {
+  return std::vector<T>(p, p + n);
+}
+
+Snapshot Take(tasks::TaskWorld& world) {
+  const mjModel* m = world.scene().model();
+  Snapshot s;
+  s.geom_rgba = Array(m->geom_rgba, 4 * m->ngeom);
+  s.light_diffuse = Array(m->light_diffuse, 3 * m->nlight);
+  s.light_specular = Array(m->light_specular, 3 * m->nlight);
+  s.geom_friction = Array(m->geom_friction, 3 * m->ngeom);
+  s.body_mass = Array(m->body_mass, m->nbody);
+  s.body_inertia = Array(m->body_inertia, 3 * m->nbody);
+  s.cam_pos = Array(m->cam_pos, 3 * m->ncam);
+  s.cam_quat = Array(m->cam_quat, 4 * m->ncam);
+  s.qpos = Array(world.sim().data()->qpos, m->nq);
+  s.geom_priority = Array(m->geom_priority, m->ngeom);
+  s.geom_matid = Array(m->geom_matid, m->ngeom);
+  return s;
+}
+
+struct Perturbed {
+  explicit Perturbed(const std::string& task, std::vector<std::string> factors = {}) : world(tasks::MakeTask(task)) {
+    world.set_modifiers(MakeModifiers(factors, world.task()));
+    world.Reset(kVariation, Seed(task));
+  }
+  tasks::TaskWorld world;
+};
+
+sim::CameraFrame Front(tasks::TaskWorld& world) {
+  sim::RenderOptions ro;
+  ro.cameras = {"front"};
+  ro.depth = ro.point_cloud = false;
+  sim::Renderer renderer(world.scene(), ro);
+  world.sim().Forward();
+  return renderer.RenderCamera(world.sim().data(), "front");
+}
+
+// Pixels (of those whose mask is in `bodies`, or of the others) whose colour differs.
+struct PixelChange {
+  int inside = 0, inside_changed = 0, outside = 0, outside_changed = 0;
+};
+PixelChange Compare(const sim::CameraFrame& a, const sim::CameraFrame& b, const std::set<int>& bodies) {
+  EXPECT_EQ(a.mask, b.mask);
+  PixelChange c;
+  for (size_t p = 0; p < a.pixels(); ++p) {
+    const bool changed =
+        a.rgb[3 * p] != b.rgb[3 * p] || a.rgb[3 * p + 1] != b.rgb[3 * p + 1] || a.rgb[3 * p + 2] != b.rgb[3 * p + 2];
+    if (bodies.count(a.mask[p]) != 0) {
+      ++c.inside;
+      c.inside_changed += changed;
+    } else {
+      ++c.outside;
+      c.outside_changed += changed;
+    }
+  }
+  return c;
+}
+
+std::set<int> Bodies(tasks::TaskWorld& world, const std::vector<std::string>& names) {
+  std::set<int> out;
+  for (const std::string& n : names) out.insert(world.scene().BodyId(n));
+  return out;
+}
+
+bool IsRlbenchColour(const std::vector<double>& rgb) {
+  for (const tasks::NamedColor& c : tasks::kColors) {
+    if (rgb == std::vector<double>{c.rgb[0], c.rgb[1], c.rgb[2]}) return true;
+  }
+  return false;
+}
+
+TEST(ObjectColorTest, RecoloursTheManipulatedObjectOnlyAndShowsInItsPixels) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed mo("reach_and_drag", {"MO_Color"});
+  // COLOSSEUM's reach_and_drag: the stick is the manipulated object, the cube the receiver.
+  const std::vector<double> rgb = mo.world.episode().applied.at("MO_Color").at("stick");
+  EXPECT_TRUE(IsRlbenchColour(rgb));
+  EXPECT_EQ(mo.world.episode().applied.at("MO_Color").size(), 1u);
+  const int stick_geom = mo.world.scene().GeomId("stick_geom");
+  EXPECT_FLOAT_EQ(mo.world.scene().model()->geom_rgba[4 * stick_geom], static_cast<float>(rgb[0]));
+  const int cube_geom = mo.world.scene().GeomId("cube_geom");
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(mo.world.scene().model()->geom_rgba[4 * cube_geom + k],
+              fresh.world.scene().model()->geom_rgba[4 * cube_geom + k]);
+  }
+  EXPECT_EQ(Take(mo.world).qpos, Take(fresh.world).qpos);  // the same episode, recoloured
+
+  const PixelChange c = Compare(Front(fresh.world), Front(mo.world), Bodies(mo.world, {"stick"}));
+  ASSERT_GT(c.inside, 20);
+  EXPECT_GT(c.inside_changed, c.inside * 9 / 10);
+  EXPECT_EQ(c.outside_changed, 0);
+
+  Perturbed ro("reach_and_drag", {"RO_Color"});
+  EXPECT_TRUE(IsRlbenchColour(ro.world.episode().applied.at("RO_Color").at("cube")));
+  const PixelChange rc = Compare(Front(fresh.world), Front(ro.world), Bodies(ro.world, {"cube"}));
+  ASSERT_GT(rc.inside, 20);
+  EXPECT_GT(rc.inside_changed, rc.inside * 9 / 10);
+  EXPECT_EQ(rc.outside_changed, 0);
+}
+
+TEST(TableColorTest, RecoloursTheTableTopWithinColosseumsRange) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed table("reach_and_drag", {"Table_Color"});
+  const std::vector<double> rgb = table.world.episode().applied.at("Table_Color").at("table_top");
+  ASSERT_EQ(rgb.size(), 3u);
+  for (double v : rgb) {
+    EXPECT_GE(v, 0.25);
+    EXPECT_LE(v, 1.0);
+  }
+  const PixelChange c = Compare(Front(fresh.world), Front(table.world), Bodies(table.world, {"table"}));
+  ASSERT_GT(c.inside, 1000);
+  EXPECT_GT(c.inside_changed, c.inside / 2);
+  EXPECT_EQ(c.outside_changed, 0);
+}
+
+TEST(LightColorTest, OneColourForEveryLightDarkensTheImage) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed light("reach_and_drag", {"Light_Color"});
+  const std::vector<double> rgb = light.world.episode().applied.at("Light_Color").at("rgb");
+  const mjModel* m = light.world.scene().model();
+  ASSERT_EQ(m->nlight, 3);
+  for (int l = 0; l < m->nlight; ++l) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(rgb[k], 0.0);
+      EXPECT_LT(rgb[k], 0.5);
+      EXPECT_FLOAT_EQ(m->light_diffuse[3 * l + k], static_cast<float>(rgb[k]));
+      EXPECT_FLOAT_EQ(m->light_specular[3 * l + k], static_cast<float>(rgb[k]));
+    }
+  }
+  const sim::CameraFrame a = Front(fresh.world), b = Front(light.world);
+  EXPECT_NE(a.rgb, b.rgb);
+  EXPECT_EQ(a.mask, b.mask);
+}
+
+TEST(CameraPoseTest, MovesTheFrontAndShoulderCamerasWithinRangeAndNeverTheWrist) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed moved("reach_and_drag", {"Camera_Pose"});
+  sim::Renderer a(fresh.world.scene()), b(moved.world.scene());
+  for (const std::string& camera : sim::AllCameraNames()) {
+    const sim::CameraModel before = a.Camera(fresh.world.sim().data(), camera);
+    const sim::CameraModel after = b.Camera(moved.world.sim().data(), camera);
+    const Eigen::Vector3d offset = after.extrinsics.topRightCorner<3, 1>() - before.extrinsics.topRightCorner<3, 1>();
+    const Eigen::Matrix3d turn =
+        after.extrinsics.topLeftCorner<3, 3>() * before.extrinsics.topLeftCorner<3, 3>().transpose();
+    const double angle = Eigen::AngleAxisd(turn).angle();
+    if (camera == "wrist" || camera == "overhead") {
+      EXPECT_EQ(after.extrinsics, before.extrinsics) << camera;
+      continue;
+    }
+    EXPECT_GT(offset.norm(), 1e-4) << camera;
+    EXPECT_LE(offset.cwiseAbs().maxCoeff(), 0.1) << camera;
+    EXPECT_GT(angle, 1e-4) << camera;
+    EXPECT_LE(angle, std::sqrt(3.0) * 0.05 + 1e-9) << camera;
+    const std::vector<double> recorded = moved.world.episode().applied.at("Camera_Pose").at(camera + ".offset");
+    EXPECT_NEAR(offset.x(), recorded[0], 1e-9) << camera;
+    EXPECT_NEAR(offset.z(), recorded[2], 1e-9) << camera;
+  }
+}
+
+TEST(ObjectPhysicsTest, FrictionAndMassOfTheCubeOnlyWithinColosseumsRanges) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed physics("reach_and_drag", {"Object_Friction", "Object_Mass"});
+  const mjModel* m = physics.world.scene().model();
+  const mjModel* f = fresh.world.scene().model();
+  const int cube = physics.world.scene().BodyId("cube");
+  const double mu = physics.world.episode().applied.at("Object_Friction").at("cube").at(0);
+  EXPECT_GE(mu, 0.75);
+  EXPECT_LE(mu, 1.0);
+  const double kg = physics.world.episode().applied.at("Object_Mass").at("cube").at(0);
+  EXPECT_GE(kg, 0.5);
+  EXPECT_LE(kg, 2.5);
+  EXPECT_DOUBLE_EQ(m->body_mass[cube], kg);
+  EXPECT_NEAR(m->body_inertia[3 * cube] / f->body_inertia[3 * cube], kg / f->body_mass[cube], 1e-9);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == cube && (m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0)) {
+      EXPECT_DOUBLE_EQ(m->geom_friction[3 * g], mu);
+      EXPECT_EQ(m->geom_priority[g], 1);
+    } else {
+      EXPECT_EQ(m->geom_friction[3 * g], f->geom_friction[3 * g]) << g;
+      EXPECT_EQ(m->geom_priority[g], f->geom_priority[g]) << g;
+    }
+  }
+  for (int b = 0; b < m->nbody; ++b) {
+    if (b != cube) {
+      EXPECT_EQ(m->body_mass[b], f->body_mass[b]) << b;
+    }
+  }
+}
+
+const std::vector<std::string> kImplemented = {"MO_Color",    "RO_Color",        "Light_Color", "Table_Color",
+                                               "Camera_Pose", "Object_Friction", "Object_Mass"};
+
+TEST(FactorDeterminismTest, SameSeedSamePerturbedEpisodeAndAFreshOneAfterIt) {
+  Perturbed fresh("reach_and_drag");
+  const Snapshot fresh_state = Take(fresh.world);
+  Perturbed all("reach_and_drag", kImplemented);
+  const Snapshot first = Take(all.world);
+  const auto applied = all.world.episode().applied;
+  EXPECT_EQ(applied.size(), kImplemented.size());
+  EXPECT_FALSE(first == fresh_state);
+
+  all.world.Reset(kVariation, Seed("reach_and_drag", 5));  // another episode in between
+  all.world.Reset(kVariation, Seed("reach_and_drag"));
+  EXPECT_TRUE(Take(all.world) == first);
+  EXPECT_EQ(all.world.episode().applied, applied);
+
+  all.world.set_modifiers({});
+  all.world.Reset(kVariation, Seed("reach_and_drag"));
+  EXPECT_TRUE(Take(all.world) == fresh_state);
+  EXPECT_TRUE(all.world.episode().applied.empty());
+}
+
+TEST(FactorDeterminismTest, EnablingOneFactorNeverChangesAnothersDraws) {
+  Perturbed alone("reach_and_drag", {"MO_Color"});
+  Perturbed together("reach_and_drag", kImplemented);
+  EXPECT_EQ(together.world.episode().applied.at("MO_Color"), alone.world.episode().applied.at("MO_Color"));
+  Perturbed camera("reach_and_drag", {"Camera_Pose"});
+  EXPECT_EQ(together.world.episode().applied.at("Camera_Pose"), camera.world.episode().applied.at("Camera_Pose"));
+  // Another episode seed draws other values.
+  tasks::TaskWorld other(tasks::MakeTask("reach_and_drag"));
+  other.set_modifiers(MakeModifiers({"Camera_Pose"}, other.task()));
+  other.Reset(kVariation, Seed("reach_and_drag", 7));
+  EXPECT_NE(other.episode().applied.at("Camera_Pose"), camera.world.episode().applied.at("Camera_Pose"));
+}
+
+TEST(TaskFactorsTest, ColosseumsTargetsForItsTasksAndDeclaredObjectsForTheOthers) {
+  const TaskFactors drag = FactorsOf(*tasks::MakeTask("reach_and_drag"));
+  EXPECT_TRUE(drag.from_colosseum);
+  EXPECT_EQ(drag.ro_color.bodies, std::vector<std::string>{"cube"});
+  EXPECT_EQ(drag.mass.low, 0.5);
+  EXPECT_EQ(drag.mass.high, 2.5);
+  // open_drawer has no receiver, texture, friction or mass factor in COLOSSEUM.
+  const auto drawer = tasks::MakeTask("open_drawer");
+  const std::vector<std::string> applicable = ApplicableFactors(FactorsOf(*drawer));
+  EXPECT_EQ(std::count(applicable.begin(), applicable.end(), "RO_Color"), 0);
+  EXPECT_EQ(std::count(applicable.begin(), applicable.end(), "Object_Mass"), 0);
+  EXPECT_EQ(std::count(applicable.begin(), applicable.end(), "MO_Color"), 1);
+  std::string error;
+  try {
+    MakeModifiers({"RO_Color"}, *drawer);
+  } catch (const std::invalid_argument& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("RO_Color does not apply to task open_drawer"), std::string::npos) << error;
+  EXPECT_NE(error.find("MO_Color"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  const TaskFactors jar = FactorsOf(*tasks::MakeTask("close_jar"));
+  EXPECT_FALSE(jar.from_colosseum);
+  EXPECT_EQ(jar.mo_color.bodies, std::vector<std::string>{"lid"});
+  EXPECT_TRUE(jar.mass_relative);
+}
+
+// Every registered task's targets are bodies of its scene, and every factor that applies to it
+// and is implemented sets its episode up.
+TEST(TaskFactorsTest, EveryRegisteredTaskTakesEveryImplementedFactorThatAppliesToIt) {
+  for (const std::string& name : tasks::TaskNames()) {
+    tasks::TaskWorld world(tasks::MakeTask(name));
+    std::vector<std::string> factors;
+    for (const std::string& f : ApplicableFactors(FactorsOf(world.task()))) {
+      if (std::count(kImplemented.begin(), kImplemented.end(), f) != 0) factors.push_back(f);
+    }
+    world.set_modifiers(MakeModifiers(factors, world.task()));
+    EXPECT_NO_THROW(world.Reset(0, Seed(name))) << name;
+    EXPECT_EQ(world.episode().applied.size(), factors.size()) << name;
+  }
+}
+
+}  // namespace
+}  // namespace mjbench::perturbations
