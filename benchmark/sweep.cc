@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,12 +15,15 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "results/output_file.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
 
@@ -232,22 +236,69 @@ void PrepareOptions(SweepOptions& o) {
   }
 }
 
+// The lock of one records file, held while a sweep writes it: FILE.lock, flock'd, holding the pid
+// of the sweep that holds it. Two sweeps of one shard into one folder would both run every
+// episode the folder lacks; shards of one sweep write files of their own and run side by side
+// (a Slurm job array into one folder). The kernel drops a flock when its process dies (kill -9
+// included), so a lock file left behind blocks nothing. Workers inherit the descriptor across fork
+// and close it; the lock stays with the main process.
+class RecordsLock {
+ public:
+  // Takes the lock; when another process holds it, throws (must_lock) or stays unlocked.
+  RecordsLock(const std::string& records_file, bool must_lock) : path_(records_file + ".lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw results::FileError("open the lock file", path_);
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      fd_ = -1;
+      if (error != EWOULDBLOCK) throw results::FileError("lock", path_, error);
+      if (!must_lock) return;
+      std::string holder;
+      std::getline(std::ifstream(path_), holder);
+      if (holder.empty() || holder.find_first_not_of("0123456789") != std::string::npos) holder = "unknown";
+      throw std::runtime_error("records file " + records_file + " is in use by another sweep (pid " + holder +
+                               "); wait for it to end or choose another --out");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+      const int error = errno;
+      ::close(fd_);
+      throw results::FileError("write", path_, error);
+    }
+  }
+  ~RecordsLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool locked() const { return fd_ >= 0; }
+  RecordsLock(const RecordsLock&) = delete;
+  RecordsLock& operator=(const RecordsLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 // The planned episodes whose records are not in the folder yet, per task in plan order.
 struct PendingEpisodes {
   std::vector<std::string> task_order;
   std::map<std::string, std::deque<EpisodeSpec>> by_task;
   int total = 0;
+  std::set<std::string> crashed_keys;  // of those, the ones with a worker_crashed record
 };
 
 // Reads the records already in the folder (warning about bad lines) and plans what is left.
 PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary) {
   const std::string& dir = o.runner.out_dir;
-  std::filesystem::create_directories(dir);
   RecordSet existing = ReadRecords({dir});
   summary.warnings = existing.warnings;
   for (const std::string& w : existing.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::set<std::string> done;
-  for (const EpisodeRecord& r : existing.records) done.insert(RecordKey(r));
+  // A worker_crashed record is not a result: the worker was killed (by the OOM killer, a user, a
+  // crash in the policy) and the episode never ended, so it is run again.
+  std::set<std::string> done, crashed;
+  for (const EpisodeRecord& r : existing.records) {
+    (r.failure == Failure::kWorkerCrashed ? crashed : done).insert(RecordKey(r));
+  }
 
   const std::vector<EpisodeSpec> plan =
       PlanEpisodes(o.protocol, o.seeds > 0 ? o.seeds : o.protocol.seeds,
@@ -255,15 +306,73 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
   summary.planned = static_cast<int>(plan.size());
   PendingEpisodes pending;
   for (const EpisodeSpec& s : plan) {
-    if (done.count(SpecKey(o.runner, s))) {
+    const std::string key = SpecKey(o.runner, s);
+    if (done.count(key)) {
       ++summary.already_done;
       continue;
     }
+    if (crashed.count(key)) pending.crashed_keys.insert(key);
     if (!pending.by_task.count(s.task)) pending.task_order.push_back(s.task);
     pending.by_task[s.task].push_back(s);
     ++pending.total;
   }
   return pending;
+}
+
+// Moves the worker_crashed records of the episodes about to be run again out of the folder's
+// records files into DIR/worker_crashes.jsonl, which keeps them for the record but which no reader
+// of results reads (they read records-*.jsonl). Readers keep the first record of a key, so a crash
+// record left in place would hide the retry's result from the tables and make every later resume
+// run the episode once more. Each file is rewritten whole (written, synced, renamed), and the crash
+// lines reach worker_crashes.jsonl, synced, before any file loses them: a kill at any point loses
+// no record, at worst a crash line is in both places (and the episode is retried again).
+// `own_file` is the sweep's records file (locked by it); another shard's file is rewritten only
+// while no sweep writes it (its lock is free), else its crash records stay there for its own
+// sweep to retry.
+void SetAsideCrashRecords(const std::string& dir, const std::string& own_file, const std::set<std::string>& keys) {
+  if (keys.empty()) return;
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_regular_file() && name.starts_with("records-") && name.ends_with(".jsonl")) {
+      files.push_back(e.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  const std::string history = dir + "/worker_crashes.jsonl";
+  for (const std::string& file : files) {
+    std::optional<RecordsLock> other;
+    if (std::filesystem::path(file) != std::filesystem::path(own_file)) {
+      other.emplace(file, false);
+      if (!other->locked()) continue;
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot read records file " + file);
+    const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string kept, moved;
+    for (size_t start = 0; start < content.size();) {
+      const size_t eol = content.find('\n', start);
+      const size_t end = eol == std::string::npos ? content.size() : eol + 1;
+      const std::string line = content.substr(start, end - start);
+      start = end;
+      bool crash = false;
+      if (eol != std::string::npos) {  // a truncated last line stays for RecordWriter to cut off
+        try {
+          const EpisodeRecord r = RecordFromJson(json::parse(line));
+          crash = r.failure == Failure::kWorkerCrashed && keys.count(RecordKey(r));
+        } catch (const std::exception&) {
+          // a corrupt line stays where it is, reported by ReadRecords
+        }
+      }
+      (crash ? moved : kept) += line;
+    }
+    if (moved.empty()) continue;
+    results::OutputFile out(history, results::OutputFile::Mode::kAppend);
+    out.Write(moved);
+    out.Sync();
+    out.Close();
+    results::WriteFileAtomically(file, kept);
+  }
 }
 
 // The record of an episode whose worker died while running it.
@@ -439,15 +548,20 @@ class WorkerPool {
     ::waitpid(w.pid, &status, 0);
     ::close(w.job_fd);
     ::close(w.result_fd);
+    const pid_t pid = w.pid;
     w.pid = -1;
     const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (w.job >= 0) {
       const EpisodeSpec& spec = in_flight_[slot];
       const EpisodeRecord r = CrashRecord(ro_, spec, status);
       ++summary_.worker_crashes;
-      if (o_.progress)
-        std::fprintf(stderr, "\nworker %d %s during %s episode %d\n", static_cast<int>(w.pid),
-                     ExitDescription(status).c_str(), spec.task.c_str(), spec.episode);
+      if (o_.progress) {
+        std::fprintf(stderr,
+                     "\nworker %d %s during %s episode %d (seed index %d%s%s): recorded worker_crashed; a resume "
+                     "runs it again\n",
+                     static_cast<int>(pid), ExitDescription(status).c_str(), spec.task.c_str(), spec.episode,
+                     spec.seed_index, spec.setting.empty() ? "" : ", setting ", spec.setting.c_str());
+      }
       Record(r);
       w.job = -1;
     } else if (!clean && ++deaths_without_progress_ > 3) {
@@ -500,9 +614,20 @@ SweepSummary RunSweep(SweepOptions o) {
   const Clock::time_point start = Clock::now();
   PrepareOptions(o);
   SweepSummary summary;
-  PendingEpisodes pending = FindPendingEpisodes(o, summary);
   const std::string& dir = o.runner.out_dir;
-  RecordWriter writer(dir + "/" + RecordsFileName(o.shard_index, o.shard_count));
+  std::filesystem::create_directories(dir);
+  const std::string records_file = dir + "/" + RecordsFileName(o.shard_index, o.shard_count);
+  const RecordsLock lock(records_file, true);
+  PendingEpisodes pending = FindPendingEpisodes(o, summary);
+  summary.retried_crashes = static_cast<int>(pending.crashed_keys.size());
+  if (!pending.crashed_keys.empty() && o.progress) {
+    const size_t n = pending.crashed_keys.size();
+    std::fprintf(stderr, "%s: running again %zu episode%s whose worker crashed (the crash record%s moved to %s)\n",
+                 o.protocol.name.c_str(), n, n == 1 ? "" : "s", n == 1 ? " is" : "s are",
+                 (dir + "/worker_crashes.jsonl").c_str());
+  }
+  SetAsideCrashRecords(dir, records_file, pending.crashed_keys);
+  RecordWriter writer(records_file);
   if (pending.total == 0) {
     if (o.progress) {
       std::fprintf(stderr, "%s: all %d episodes already recorded in %s\n", o.protocol.name.c_str(), summary.planned,

@@ -5,8 +5,15 @@
 // process (PR_SET_PDEATHSIG) and talk to it over two pipes (episode specs in, records out). The
 // main process hands out episodes, keeping a worker on one task where it can (a scene compiles
 // once per worker and task), and appends each record with a single write() + fsync. Re-running
-// into the same folder resumes: episodes whose key is in any records file there are skipped.
+// into the same folder resumes: episodes whose key is in any records file there are skipped,
+// except those recorded worker_crashed (the worker was killed, the episode never ended): they run
+// again, and their crash records move to DIR/worker_crashes.jsonl (kept, but not read by tables).
 // Shard I of N runs the planned episodes whose position in the plan is I modulo N.
+//
+// A sweep locks its records file (flock on records-IofN.jsonl.lock, which holds its pid) from
+// start to end: a second sweep of the same shard into the same folder is refused naming the
+// first's pid. Shards of one sweep run side by side into one folder (a Slurm job array), each
+// writing its own file.
 #pragma once
 
 #include <map>
@@ -36,6 +43,7 @@ struct SweepSummary {
   int run = 0;           // finished in this call
   int successes = 0;     // of those run
   int worker_crashes = 0;
+  int retried_crashes = 0;              // episodes recorded worker_crashed before, run again in this call
   std::map<std::string, int> failures;  // FailureName -> episodes, of those run
   double wall_s = 0;
   std::vector<std::string> warnings;  // about the records read
@@ -48,7 +56,8 @@ std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int e
 std::string SpecKey(const RunnerOptions& runner, const EpisodeSpec& spec);
 
 // Runs the sweep into runner.out_dir. Throws std::invalid_argument for unregistered tasks, bad
-// shards or options, SetupError when a worker cannot set up the policy or a task.
+// shards or options, SetupError when a worker cannot set up the policy or a task, and
+// std::runtime_error when another sweep holds the folder or a records file cannot be written.
 SweepSummary RunSweep(SweepOptions options);
 
 // Parses "I/N" (0 <= I < N); throws std::invalid_argument.

@@ -1,12 +1,12 @@
 // mjbench tables: Tables I-V and SVG plots regenerated from records alone.
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "benchmark/record.h"
 #include "cli/commands.h"
+#include "results/output_file.h"
 #include "results/plots.h"
 #include "results/tables.h"
 
@@ -34,11 +34,12 @@ void RunTables(const TablesArgs& args) {
   for (const std::string& w : set.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const std::string text = results::RenderTables(set.records, o);
   if (args.out.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
+    // `mjbench tables DIR > FILE` on a full disk must fail too, not exit 0 with half a table.
+    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+      throw results::FileError("write the tables to", "standard output");
+    }
   } else {
-    std::ofstream out(args.out, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + args.out);
+    results::WriteFileAtomically(args.out, text);
     std::fprintf(stderr, "wrote %s (%zu records)\n", args.out.c_str(), set.records.size());
   }
   if (!args.plots.empty()) {

@@ -1,10 +1,11 @@
 #include "results/plots.h"
+
+#include "results/output_file.h"
 #include "results/tables.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -172,9 +173,7 @@ std::vector<std::string> WritePlots(const std::vector<benchmark::EpisodeRecord>&
   std::vector<std::string> written;
   auto write = [&](const std::string& name, const std::string& svg) {
     const std::string path = dir + "/" + name;
-    std::ofstream out(path, std::ios::binary);
-    out << svg;
-    if (!out) throw std::runtime_error("cannot write " + path);
+    WriteFileAtomically(path, svg);
     written.push_back(path);
   };
   TableOptions o;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "results/output_file.h"
 #include "sim/simulation.h"
 
 namespace mjbench::tasks {
@@ -14,12 +15,37 @@ namespace {
 
 constexpr char kVersion[] = "0.1.0";
 
+// The innermost message of HDF5's error stack, cut to its system error where it has one (the
+// sec2 driver's "... errno = 28, error message = 'No space left on device', ..."), "" when empty.
+std::string Hdf5Reason() {
+  std::string reason;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned n, const H5E_error2_t* e, void* data) -> herr_t {
+        if (n == 0 && e->desc) *static_cast<std::string*>(data) = e->desc;
+        return 0;
+      },
+      &reason);
+  const std::string tag = "error message = '";
+  const size_t at = reason.find(tag);
+  if (at != std::string::npos) {
+    const size_t from = at + tag.size();
+    reason = reason.substr(from, reason.find('\'', from) - from);
+  }
+  return reason.size() > 200 ? reason.substr(0, 200) + "..." : reason;
+}
+
+std::string WithReason(const std::string& what) {
+  const std::string reason = Hdf5Reason();
+  return reason.empty() ? what : what + " (" + reason + ")";
+}
+
 // RAII for HDF5 identifiers.
 class Handle {
  public:
   using Closer = herr_t (*)(hid_t);
   Handle(hid_t id, Closer closer, const std::string& what) : id_(id), closer_(closer) {
-    if (id_ < 0) throw std::runtime_error("HDF5: " + what);
+    if (id_ < 0) throw std::runtime_error(WithReason(what));
   }
   ~Handle() {
     if (id_ >= 0) closer_(id_);
@@ -27,6 +53,12 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   operator hid_t() const { return id_; }
+  // A checked close: closing a file writes what HDF5 still holds in memory.
+  void Close(const std::string& what) {
+    const hid_t id = id_;
+    id_ = -1;
+    if (closer_(id) < 0) throw std::runtime_error(WithReason(what));
+  }
 
  private:
   hid_t id_;
@@ -34,6 +66,10 @@ class Handle {
 };
 
 void Quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+void Check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error(WithReason(what));
+}
 
 Handle Group(hid_t parent, const std::string& name) {
   return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
@@ -46,24 +82,118 @@ Handle OpenGroup(hid_t parent, const std::string& name, const std::string& file)
 void Write(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims, const void* data) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "dataspace " + name);
   Handle set(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
-             "create " + name);
-  if (H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    throw std::runtime_error("HDF5: cannot write " + name);
+             "cannot create dataset " + name);
+  Check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write dataset " + name);
 }
 
+// --- reading: every dataset and attribute is checked against the format before it is read -------
+
+// The element type a dataset must have: what WriteDemo writes.
+struct ElementType {
+  H5T_class_t type_class;
+  size_t size;
+  bool is_signed;
+  const char* name;
+};
 template <class T>
-std::vector<T> Read(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t>* dims_out,
-                    const std::string& file) {
-  Handle set(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose, "'" + file + "' has no dataset '" + name + "'");
-  Handle space(H5Dget_space(set), H5Sclose, "dataspace of " + name);
+ElementType ElementTypeOf();
+template <>
+ElementType ElementTypeOf<double>() {
+  return {H5T_FLOAT, 8, true, "float64"};
+}
+template <>
+ElementType ElementTypeOf<float>() {
+  return {H5T_FLOAT, 4, true, "float32"};
+}
+template <>
+ElementType ElementTypeOf<int32_t>() {
+  return {H5T_INTEGER, 4, true, "int32"};
+}
+template <>
+ElementType ElementTypeOf<uint8_t>() {
+  return {H5T_INTEGER, 1, false, "uint8"};
+}
+template <class T>
+hid_t MemoryType();
+template <>
+hid_t MemoryType<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+hid_t MemoryType<float>() {
+  return H5T_NATIVE_FLOAT;
+}
+template <>
+hid_t MemoryType<int32_t>() {
+  return H5T_NATIVE_INT32;
+}
+template <>
+hid_t MemoryType<uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
+
+std::string TypeName(hid_t type) {
+  const size_t size = H5Tget_size(type);
+  switch (H5Tget_class(type)) {
+    case H5T_INTEGER:
+      return (H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * size);
+    case H5T_FLOAT:
+      return "float" + std::to_string(8 * size);
+    case H5T_STRING:
+      return "string";
+    case H5T_COMPOUND:
+      return "compound";
+    default:
+      return "a non-numeric type";
+  }
+}
+
+// A dimension that any size fits (it is checked against the other datasets by the caller).
+constexpr int64_t kAny = -1;
+
+std::string ShapeText(const std::vector<int64_t>& dims) {
+  std::string s = "[";
+  for (size_t i = 0; i < dims.size(); ++i) s += (i ? ", " : "") + (dims[i] == kAny ? "n" : std::to_string(dims[i]));
+  return s + "]";
+}
+
+// Larger than any demo (a 1024x1024 camera over 200 keyframes is 2.5 GB of points): a file that
+// declares more is refused before anything is allocated for it.
+constexpr uint64_t kMaxDatasetBytes = uint64_t{8} << 30;
+
+// Reads dataset `name` (a path from the file's root, which the errors name) after checking its
+// element type, rank and every dimension given in `expected`; `dims_out` gets the dimensions.
+template <class T>
+std::vector<T> Read(hid_t file_id, const std::string& name, const std::vector<int64_t>& expected,
+                    std::vector<hsize_t>* dims_out, const std::string& file) {
+  Handle set(H5Dopen2(file_id, name.c_str(), H5P_DEFAULT), H5Dclose, "'" + file + "' has no dataset '" + name + "'");
+  const std::string where = "'" + file + "': dataset '" + name + "' ";
+  Handle type(H5Dget_type(set), H5Tclose, where + "has no readable type");
+  const ElementType want = ElementTypeOf<T>();
+  const bool sign_ok = want.type_class != H5T_INTEGER || (H5Tget_sign(type) != H5T_SGN_NONE) == want.is_signed;
+  if (H5Tget_class(type) != want.type_class || H5Tget_size(type) != want.size || !sign_ok) {
+    throw std::runtime_error(where + "has type " + TypeName(type) + ", expected " + want.name);
+  }
+  Handle space(H5Dget_space(set), H5Sclose, where + "has no readable dataspace");
   const int rank = H5Sget_simple_extent_ndims(space);
-  std::vector<hsize_t> dims(rank);
-  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  size_t n = 1;
-  for (hsize_t d : dims) n *= d;
+  std::vector<hsize_t> dims(rank > 0 ? rank : 0);
+  if (rank < 0 || H5Sget_simple_extent_dims(space, dims.data(), nullptr) < 0) {
+    throw std::runtime_error(where + "has an unreadable shape");
+  }
+  std::vector<int64_t> found(dims.begin(), dims.end());
+  bool match = dims.size() == expected.size();
+  for (size_t i = 0; match && i < dims.size(); ++i) match = expected[i] == kAny || found[i] == expected[i];
+  if (!match) throw std::runtime_error(where + "has shape " + ShapeText(found) + ", expected " + ShapeText(expected));
+  uint64_t n = 1;
+  for (hsize_t d : dims) {
+    if (d != 0 && n > kMaxDatasetBytes / sizeof(T) / d) {
+      throw std::runtime_error(where + "has shape " + ShapeText(found) + ", larger than any demo");
+    }
+    n *= d;
+  }
   std::vector<T> out(n);
-  if (n > 0 && H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
-    throw std::runtime_error("'" + file + "': dataset '" + name + "' has an unexpected type");
+  if (n > 0 && H5Dread(set, MemoryType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
+    throw std::runtime_error(WithReason(where + "cannot be read"));
   }
   if (dims_out) *dims_out = dims;
   return out;
@@ -75,7 +205,7 @@ void StringAttribute(hid_t loc, const std::string& name, const std::string& valu
   Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar");
   Handle attr(H5Acreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "attribute " + name);
   const char* p = value.c_str();
-  H5Awrite(attr, type, &p);
+  Check(H5Awrite(attr, type, &p), "cannot write attribute " + name);
 }
 
 void StringsAttribute(hid_t loc, const std::string& name, const std::vector<std::string>& values) {
@@ -86,29 +216,42 @@ void StringsAttribute(hid_t loc, const std::string& name, const std::vector<std:
   Handle attr(H5Acreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "attribute " + name);
   std::vector<const char*> p;
   for (const std::string& v : values) p.push_back(v.c_str());
-  H5Awrite(attr, type, p.data());
+  Check(H5Awrite(attr, type, p.data()), "cannot write attribute " + name);
 }
 
 template <class T>
 void ScalarAttribute(hid_t loc, const std::string& name, hid_t type, T value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar");
   Handle attr(H5Acreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "attribute " + name);
-  H5Awrite(attr, type, &value);
+  Check(H5Awrite(attr, type, &value), "cannot write attribute " + name);
 }
 
 Handle OpenAttribute(hid_t loc, const std::string& name, const std::string& file) {
   return Handle(H5Aopen(loc, name.c_str(), H5P_DEFAULT), H5Aclose, "'" + file + "' has no attribute '" + name + "'");
 }
 
-std::vector<std::string> ReadStrings(hid_t loc, const std::string& name, const std::string& file) {
-  Handle attr = OpenAttribute(loc, name, file);
-  Handle space(H5Aget_space(attr), H5Sclose, "dataspace");
+// An attribute's element count and type class, checked before it is read into memory sized for it.
+hssize_t CheckAttribute(hid_t attr, H5T_class_t type_class, const std::string& where) {
+  Handle type(H5Aget_type(attr), H5Tclose, where + "has no readable type");
+  if (H5Tget_class(type) != type_class) {
+    throw std::runtime_error(where + "has type " + TypeName(type) + ", expected " +
+                             (type_class == H5T_STRING ? "string" : "a number"));
+  }
+  Handle space(H5Aget_space(attr), H5Sclose, where + "has no readable dataspace");
   const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0 || n > (1 << 20)) throw std::runtime_error(where + "has an unreadable size");
+  return n;
+}
+
+std::vector<std::string> ReadStrings(hid_t loc, const std::string& group, const std::string& name,
+                                     const std::string& file) {
+  Handle attr = OpenAttribute(loc, name, file);
+  const std::string where = "'" + file + "': attribute '" + group + name + "' ";
+  const hssize_t n = CheckAttribute(attr, H5T_STRING, where);
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
   H5Tset_size(type, H5T_VARIABLE);
   std::vector<char*> p(static_cast<size_t>(n), nullptr);
-  if (H5Aread(attr, type, p.data()) < 0)
-    throw std::runtime_error("'" + file + "': attribute '" + name + "' is not text");
+  if (n > 0 && H5Aread(attr, type, p.data()) < 0) throw std::runtime_error(where + "is not variable-length text");
   std::vector<std::string> out;
   for (char* s : p) {
     out.emplace_back(s ? s : "");
@@ -117,11 +260,28 @@ std::vector<std::string> ReadStrings(hid_t loc, const std::string& name, const s
   return out;
 }
 
+std::string ReadString(hid_t loc, const std::string& group, const std::string& name, const std::string& file) {
+  std::vector<std::string> values = ReadStrings(loc, group, name, file);
+  if (values.size() != 1) {
+    throw std::runtime_error("'" + file + "': attribute '" + group + name + "' holds " + std::to_string(values.size()) +
+                             " strings, expected 1");
+  }
+  return values[0];
+}
+
 template <class T>
-T ReadScalar(hid_t loc, const std::string& name, hid_t type, const std::string& file) {
+T ReadScalar(hid_t loc, const std::string& group, const std::string& name, hid_t type, const std::string& file) {
   Handle attr = OpenAttribute(loc, name, file);
+  const std::string where = "'" + file + "': attribute '" + group + name + "' ";
+  Handle file_type(H5Aget_type(attr), H5Tclose, where + "has no readable type");
+  const H5T_class_t c = H5Tget_class(file_type);
+  if (c != H5T_INTEGER && c != H5T_FLOAT) {
+    throw std::runtime_error(where + "has type " + TypeName(file_type) + ", expected a number");
+  }
+  const hssize_t n = CheckAttribute(attr, c, where);
+  if (n != 1) throw std::runtime_error(where + "holds " + std::to_string(n) + " values, expected 1");
   T v{};
-  if (H5Aread(attr, type, &v) < 0) throw std::runtime_error("'" + file + "': attribute '" + name + "' has a bad type");
+  if (H5Aread(attr, type, &v) < 0) throw std::runtime_error(where + "cannot be read as a number");
   return v;
 }
 
@@ -149,24 +309,23 @@ void WriteLowDim(hid_t loc, const std::vector<sim::LowDimState>& states) {
   Write(g, "finger_positions", H5T_NATIVE_DOUBLE, {n, 2}, fingers.data());
 }
 
-std::vector<sim::LowDimState> ReadLowDim(hid_t loc, const std::string& file) {
-  Handle g = OpenGroup(loc, "low_dim", file);
-  std::vector<hsize_t> dq, dp, dg, df;
-  const auto q = Read<double>(g, "joint_positions", H5T_NATIVE_DOUBLE, &dq, file);
-  const auto qd = Read<double>(g, "joint_velocities", H5T_NATIVE_DOUBLE, nullptr, file);
-  const auto pose = Read<double>(g, "gripper_pose", H5T_NATIVE_DOUBLE, &dp, file);
-  const auto open = Read<double>(g, "gripper_open", H5T_NATIVE_DOUBLE, &dg, file);
-  const auto fingers = Read<double>(g, "finger_positions", H5T_NATIVE_DOUBLE, &df, file);
-  if (dq.size() != 2 || dp.size() != 2 || dp[1] != 7 || dg[0] != dq[0] || dp[0] != dq[0] || qd.size() != q.size() ||
-      fingers.size() != 2 * dq[0]) {
-    throw std::runtime_error("'" + file + "': low_dim datasets have inconsistent shapes");
-  }
-  const size_t n = dq[0], dof = dq[1];
+// `prefix`'s low_dim group with exactly `rows` rows (one per entry of its time dataset).
+std::vector<sim::LowDimState> ReadLowDim(hid_t file_id, const std::string& prefix, int64_t rows,
+                                         const std::string& file) {
+  const std::string g = prefix + "/low_dim/";
+  std::vector<hsize_t> dq;
+  const auto q = Read<double>(file_id, g + "joint_positions", {rows, kAny}, &dq, file);
+  const int64_t dof = static_cast<int64_t>(dq[1]);
+  const auto qd = Read<double>(file_id, g + "joint_velocities", {rows, dof}, nullptr, file);
+  const auto pose = Read<double>(file_id, g + "gripper_pose", {rows, 7}, nullptr, file);
+  const auto open = Read<double>(file_id, g + "gripper_open", {rows}, nullptr, file);
+  const auto fingers = Read<double>(file_id, g + "finger_positions", {rows, 2}, nullptr, file);
+  const size_t n = static_cast<size_t>(rows), d = static_cast<size_t>(dof);
   std::vector<sim::LowDimState> out(n);
   for (size_t i = 0; i < n; ++i) {
     sim::LowDimState& s = out[i];
-    s.joint_positions = Eigen::Map<const Eigen::VectorXd>(&q[i * dof], static_cast<Eigen::Index>(dof));
-    s.joint_velocities = Eigen::Map<const Eigen::VectorXd>(&qd[i * dof], static_cast<Eigen::Index>(dof));
+    s.joint_positions = Eigen::Map<const Eigen::VectorXd>(q.data() + i * d, dof);
+    s.joint_velocities = Eigen::Map<const Eigen::VectorXd>(qd.data() + i * d, dof);
     const double* p = &pose[7 * i];
     s.gripper_position = sim::Vec3(p[0], p[1], p[2]);
     s.gripper_orientation = sim::Quat(p[6], p[3], p[4], p[5]);
@@ -174,6 +333,74 @@ std::vector<sim::LowDimState> ReadLowDim(hid_t loc, const std::string& file) {
     s.finger_positions = {fingers[2 * i], fingers[2 * i + 1]};
   }
   return out;
+}
+
+void WriteDemoContents(hid_t file, const Demo& demo) {
+  StringAttribute(file, "task", demo.task);
+  StringAttribute(file, "split", demo.split);
+  StringAttribute(file, "mjbench_version", kVersion);
+  ScalarAttribute<int>(file, "variation", H5T_NATIVE_INT, demo.variation);
+  ScalarAttribute<uint64_t>(file, "seed", H5T_NATIVE_UINT64, demo.seed);
+  StringsAttribute(file, "instructions", demo.instructions);
+
+  std::vector<double> actions;
+  for (const planner::KeyframeAction& a : demo.actions) {
+    for (double v : a.ToVector()) actions.push_back(v);
+  }
+  Write(file, "actions", H5T_NATIVE_DOUBLE, {demo.actions.size(), 9}, actions.data());
+
+  Handle kf = Group(file, "keyframes");
+  const hsize_t k = demo.keyframes.size();
+  std::vector<double> times;
+  std::vector<sim::LowDimState> low;
+  for (const sim::Observation& o : demo.keyframes) {
+    times.push_back(o.time);
+    low.push_back(o.low_dim);
+  }
+  Write(kf, "time", H5T_NATIVE_DOUBLE, {k}, times.data());
+  WriteLowDim(kf, low);
+  for (size_t c = 0; c < demo.keyframes[0].cameras.size(); ++c) {
+    const sim::CameraModel& cam0 = demo.keyframes[0].cameras[c].camera;
+    Handle g = Group(kf, cam0.name);
+    const hsize_t h = cam0.height, w = cam0.width;
+    std::vector<uint8_t> rgb;
+    std::vector<float> depth, points;
+    std::vector<int32_t> mask;
+    std::vector<double> intrinsics, extrinsics;
+    for (const sim::Observation& o : demo.keyframes) {
+      const sim::CameraFrame& f = o.camera(cam0.name);
+      rgb.insert(rgb.end(), f.rgb.begin(), f.rgb.end());
+      depth.insert(depth.end(), f.depth.begin(), f.depth.end());
+      mask.insert(mask.end(), f.mask.begin(), f.mask.end());
+      points.insert(points.end(), f.points.begin(), f.points.end());
+      const Eigen::Matrix3d K = f.camera.Intrinsics();
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) intrinsics.push_back(K(i, j));
+      }
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) extrinsics.push_back(f.camera.extrinsics(i, j));
+      }
+    }
+    if (rgb.size() == k * h * w * 3) Write(g, "rgb", H5T_NATIVE_UINT8, {k, h, w, 3}, rgb.data());
+    if (depth.size() == k * h * w) Write(g, "depth", H5T_NATIVE_FLOAT, {k, h, w}, depth.data());
+    if (mask.size() == k * h * w) Write(g, "mask", H5T_NATIVE_INT32, {k, h, w}, mask.data());
+    if (points.size() == k * h * w * 3) Write(g, "points", H5T_NATIVE_FLOAT, {k, h, w, 3}, points.data());
+    Write(g, "intrinsics", H5T_NATIVE_DOUBLE, {k, 3, 3}, intrinsics.data());
+    Write(g, "extrinsics", H5T_NATIVE_DOUBLE, {k, 4, 4}, extrinsics.data());
+    ScalarAttribute<double>(g, "near", H5T_NATIVE_DOUBLE, cam0.near);
+    ScalarAttribute<double>(g, "far", H5T_NATIVE_DOUBLE, cam0.far);
+    ScalarAttribute<double>(g, "fovy_deg", H5T_NATIVE_DOUBLE, cam0.fovy_deg);
+  }
+  StringsAttribute(kf, "cameras", [&] {
+    std::vector<std::string> names;
+    for (const sim::CameraFrame& f : demo.keyframes[0].cameras) names.push_back(f.camera.name);
+    return names;
+  }());
+
+  Handle dense = Group(file, "dense");
+  Write(dense, "time", H5T_NATIVE_DOUBLE, {demo.dense_time.size()}, demo.dense_time.data());
+  WriteLowDim(dense, demo.dense);
+  Write(dense, "keyframe_ticks", H5T_NATIVE_INT, {demo.keyframe_ticks.size()}, demo.keyframe_ticks.data());
 }
 
 }  // namespace
@@ -184,115 +411,78 @@ void WriteDemo(const std::string& path, const Demo& demo) {
     throw std::invalid_argument("demo has " + std::to_string(demo.actions.size()) + " actions but " +
                                 std::to_string(demo.keyframes.size()) + " keyframe observations; expected one more");
   }
-  const std::string tmp = path + ".tmp";
-  {
-    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                "cannot create '" + tmp + "'");
-    StringAttribute(file, "task", demo.task);
-    StringAttribute(file, "split", demo.split);
-    StringAttribute(file, "mjbench_version", kVersion);
-    ScalarAttribute<int>(file, "variation", H5T_NATIVE_INT, demo.variation);
-    ScalarAttribute<uint64_t>(file, "seed", H5T_NATIVE_UINT64, demo.seed);
-    StringsAttribute(file, "instructions", demo.instructions);
-
-    std::vector<double> actions;
-    for (const planner::KeyframeAction& a : demo.actions) {
-      for (double v : a.ToVector()) actions.push_back(v);
+  // The file is built in memory (HDF5's core driver) and written by WriteFileAtomically, whose
+  // every write, fsync, close and rename is checked. HDF5 writing to disk itself would report a
+  // full disk, but a file whose close failed stays in its tables and crashes the process at exit.
+  std::string image;
+  try {
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+    Check(H5Pset_fapl_core(fapl, size_t{1} << 20, /*backing_store=*/0), "in-memory HDF5 driver");
+    Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, "cannot create the file");
+    WriteDemoContents(file, demo);  // closes every group and dataset it opened
+    Check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush the file");
+    const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+    if (size < 0) throw std::runtime_error(WithReason("cannot take the file's image"));
+    image.resize(static_cast<size_t>(size));
+    if (H5Fget_file_image(file, image.data(), image.size()) != size) {
+      throw std::runtime_error(WithReason("cannot take the file's image"));
     }
-    Write(file, "actions", H5T_NATIVE_DOUBLE, {demo.actions.size(), 9}, actions.data());
-
-    Handle kf = Group(file, "keyframes");
-    const hsize_t k = demo.keyframes.size();
-    std::vector<double> times;
-    std::vector<sim::LowDimState> low;
-    for (const sim::Observation& o : demo.keyframes) {
-      times.push_back(o.time);
-      low.push_back(o.low_dim);
-    }
-    Write(kf, "time", H5T_NATIVE_DOUBLE, {k}, times.data());
-    WriteLowDim(kf, low);
-    for (size_t c = 0; c < demo.keyframes[0].cameras.size(); ++c) {
-      const sim::CameraModel& cam0 = demo.keyframes[0].cameras[c].camera;
-      Handle g = Group(kf, cam0.name);
-      const hsize_t h = cam0.height, w = cam0.width;
-      std::vector<uint8_t> rgb;
-      std::vector<float> depth, points;
-      std::vector<int32_t> mask;
-      std::vector<double> intrinsics, extrinsics;
-      for (const sim::Observation& o : demo.keyframes) {
-        const sim::CameraFrame& f = o.camera(cam0.name);
-        rgb.insert(rgb.end(), f.rgb.begin(), f.rgb.end());
-        depth.insert(depth.end(), f.depth.begin(), f.depth.end());
-        mask.insert(mask.end(), f.mask.begin(), f.mask.end());
-        points.insert(points.end(), f.points.begin(), f.points.end());
-        const Eigen::Matrix3d K = f.camera.Intrinsics();
-        for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) intrinsics.push_back(K(i, j));
-        }
-        for (int i = 0; i < 4; ++i) {
-          for (int j = 0; j < 4; ++j) extrinsics.push_back(f.camera.extrinsics(i, j));
-        }
-      }
-      if (rgb.size() == k * h * w * 3) Write(g, "rgb", H5T_NATIVE_UINT8, {k, h, w, 3}, rgb.data());
-      if (depth.size() == k * h * w) Write(g, "depth", H5T_NATIVE_FLOAT, {k, h, w}, depth.data());
-      if (mask.size() == k * h * w) Write(g, "mask", H5T_NATIVE_INT32, {k, h, w}, mask.data());
-      if (points.size() == k * h * w * 3) Write(g, "points", H5T_NATIVE_FLOAT, {k, h, w, 3}, points.data());
-      Write(g, "intrinsics", H5T_NATIVE_DOUBLE, {k, 3, 3}, intrinsics.data());
-      Write(g, "extrinsics", H5T_NATIVE_DOUBLE, {k, 4, 4}, extrinsics.data());
-      ScalarAttribute<double>(g, "near", H5T_NATIVE_DOUBLE, cam0.near);
-      ScalarAttribute<double>(g, "far", H5T_NATIVE_DOUBLE, cam0.far);
-      ScalarAttribute<double>(g, "fovy_deg", H5T_NATIVE_DOUBLE, cam0.fovy_deg);
-    }
-    StringsAttribute(kf, "cameras", [&] {
-      std::vector<std::string> names;
-      for (const sim::CameraFrame& f : demo.keyframes[0].cameras) names.push_back(f.camera.name);
-      return names;
-    }());
-
-    Handle dense = Group(file, "dense");
-    Write(dense, "time", H5T_NATIVE_DOUBLE, {demo.dense_time.size()}, demo.dense_time.data());
-    WriteLowDim(dense, demo.dense);
-    Write(dense, "keyframe_ticks", H5T_NATIVE_INT, {demo.keyframe_ticks.size()}, demo.keyframe_ticks.data());
+    file.Close("cannot close the file");
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot write demo " + path + ": " + e.what());
   }
-  std::filesystem::rename(tmp, path);
+  results::WriteFileAtomically(path, image);
 }
 
 Demo ReadDemo(const std::string& path) {
   Quiet();
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "cannot open '" + path + "' as HDF5");
   Demo d;
-  d.task = ReadStrings(file, "task", path).at(0);
-  d.split = ReadStrings(file, "split", path).at(0);
-  d.variation = ReadScalar<int>(file, "variation", H5T_NATIVE_INT, path);
-  d.seed = ReadScalar<uint64_t>(file, "seed", H5T_NATIVE_UINT64, path);
-  d.instructions = ReadStrings(file, "instructions", path);
+  d.task = ReadString(file, "", "task", path);
+  d.split = ReadString(file, "", "split", path);
+  d.variation = ReadScalar<int>(file, "", "variation", H5T_NATIVE_INT, path);
+  if (d.variation < 0) {
+    throw std::runtime_error("'" + path + "': attribute 'variation' is " + std::to_string(d.variation) +
+                             ", expected 0 or more");
+  }
+  d.seed = ReadScalar<uint64_t>(file, "", "seed", H5T_NATIVE_UINT64, path);
+  d.instructions = ReadStrings(file, "", "instructions", path);
   std::vector<hsize_t> dims;
-  const auto actions = Read<double>(file, "actions", H5T_NATIVE_DOUBLE, &dims, path);
-  if (dims.size() != 2 || dims[1] != 9) throw std::runtime_error("'" + path + "': /actions must be [K, 9]");
-  for (size_t i = 0; i < dims[0]; ++i) {
+  const auto actions = Read<double>(file, "actions", {kAny, 9}, &dims, path);
+  const int64_t K = static_cast<int64_t>(dims[0]);
+  for (int64_t i = 0; i < K; ++i) {
     d.actions.push_back(planner::KeyframeAction::FromVector(std::span<const double>(&actions[9 * i], 9)));
   }
+  // K actions, K+1 keyframe observations: every keyframe dataset has K+1 rows.
+  const int64_t frames = K + 1;
   Handle kf = OpenGroup(file, "keyframes", path);
-  const auto times = Read<double>(kf, "time", H5T_NATIVE_DOUBLE, nullptr, path);
-  const auto low = ReadLowDim(kf, path);
-  d.keyframes.resize(times.size());
-  for (size_t i = 0; i < times.size(); ++i) {
+  const auto times = Read<double>(file, "keyframes/time", {frames}, nullptr, path);
+  const auto low = ReadLowDim(file, "keyframes", frames, path);
+  d.keyframes.resize(frames);
+  for (int64_t i = 0; i < frames; ++i) {
     d.keyframes[i].time = times[i];
-    d.keyframes[i].low_dim = low.at(i);
+    d.keyframes[i].low_dim = low[i];
   }
-  for (const std::string& name : ReadStrings(kf, "cameras", path)) {
+  for (const std::string& name : ReadStrings(kf, "keyframes/", "cameras", path)) {
     Handle g = OpenGroup(kf, name, path);
+    const std::string c = "keyframes/" + name + "/";
     std::vector<hsize_t> rd;
-    const auto rgb = Read<uint8_t>(g, "rgb", H5T_NATIVE_UINT8, &rd, path);
-    const auto depth = Read<float>(g, "depth", H5T_NATIVE_FLOAT, nullptr, path);
-    const auto mask = Read<int32_t>(g, "mask", H5T_NATIVE_INT32, nullptr, path);
-    const auto points = Read<float>(g, "points", H5T_NATIVE_FLOAT, nullptr, path);
-    const auto intr = Read<double>(g, "intrinsics", H5T_NATIVE_DOUBLE, nullptr, path);
-    const auto extr = Read<double>(g, "extrinsics", H5T_NATIVE_DOUBLE, nullptr, path);
-    if (rd.size() != 4 || rd[0] != times.size())
-      throw std::runtime_error("'" + path + "': " + name + "/rgb has the wrong shape");
-    const size_t h = rd[1], w = rd[2], px = h * w;
-    for (size_t i = 0; i < times.size(); ++i) {
+    const auto rgb = Read<uint8_t>(file, c + "rgb", {frames, kAny, kAny, 3}, &rd, path);
+    const int64_t h = static_cast<int64_t>(rd[1]), w = static_cast<int64_t>(rd[2]);
+    if (h < 1 || w < 1 || h > (1 << 16) || w > (1 << 16)) {
+      throw std::runtime_error("'" + path + "': dataset '" + c + "rgb' has images of " + std::to_string(h) + "x" +
+                               std::to_string(w) + ", expected 1..65536 pixels a side");
+    }
+    const auto depth = Read<float>(file, c + "depth", {frames, h, w}, nullptr, path);
+    const auto mask = Read<int32_t>(file, c + "mask", {frames, h, w}, nullptr, path);
+    const auto points = Read<float>(file, c + "points", {frames, h, w, 3}, nullptr, path);
+    const auto intr = Read<double>(file, c + "intrinsics", {frames, 3, 3}, nullptr, path);
+    const auto extr = Read<double>(file, c + "extrinsics", {frames, 4, 4}, nullptr, path);
+    const double near = ReadScalar<double>(g, c, "near", H5T_NATIVE_DOUBLE, path);
+    const double far = ReadScalar<double>(g, c, "far", H5T_NATIVE_DOUBLE, path);
+    const double fovy = ReadScalar<double>(g, c, "fovy_deg", H5T_NATIVE_DOUBLE, path);
+    const size_t px = static_cast<size_t>(h * w);
+    for (int64_t i = 0; i < frames; ++i) {
       sim::CameraFrame f;
       f.camera.name = name;
       f.camera.width = static_cast<int>(w);
@@ -301,11 +491,11 @@ Demo ReadDemo(const std::string& path) {
       f.camera.fy = intr[9 * i + 4];
       f.camera.cx = intr[9 * i + 2];
       f.camera.cy = intr[9 * i + 5];
-      f.camera.near = ReadScalar<double>(g, "near", H5T_NATIVE_DOUBLE, path);
-      f.camera.far = ReadScalar<double>(g, "far", H5T_NATIVE_DOUBLE, path);
-      f.camera.fovy_deg = ReadScalar<double>(g, "fovy_deg", H5T_NATIVE_DOUBLE, path);
+      f.camera.near = near;
+      f.camera.far = far;
+      f.camera.fovy_deg = fovy;
       for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) f.camera.extrinsics(r, c) = extr[16 * i + 4 * r + c];
+        for (int col = 0; col < 4; ++col) f.camera.extrinsics(r, col) = extr[16 * i + 4 * r + col];
       }
       f.rgb.assign(rgb.begin() + 3 * px * i, rgb.begin() + 3 * px * (i + 1));
       f.depth.assign(depth.begin() + px * i, depth.begin() + px * (i + 1));
@@ -314,12 +504,18 @@ Demo ReadDemo(const std::string& path) {
       d.keyframes[i].cameras.push_back(std::move(f));
     }
   }
-  Handle dense = OpenGroup(file, "dense", path);
-  d.dense_time = Read<double>(dense, "time", H5T_NATIVE_DOUBLE, nullptr, path);
-  d.dense = ReadLowDim(dense, path);
-  d.keyframe_ticks = Read<int>(dense, "keyframe_ticks", H5T_NATIVE_INT, nullptr, path);
-  if (d.keyframes.size() != d.actions.size() + 1)
-    throw std::runtime_error("'" + path + "': keyframe and action counts disagree");
+  std::vector<hsize_t> td;
+  d.dense_time = Read<double>(file, "dense/time", {kAny}, &td, path);
+  const int64_t ticks = static_cast<int64_t>(td[0]);
+  d.dense = ReadLowDim(file, "dense", ticks, path);
+  d.keyframe_ticks = Read<int32_t>(file, "dense/keyframe_ticks", {K}, nullptr, path);
+  for (size_t i = 0; i < d.keyframe_ticks.size(); ++i) {
+    if (d.keyframe_ticks[i] < 0 || d.keyframe_ticks[i] >= ticks) {
+      throw std::runtime_error("'" + path + "': dataset 'dense/keyframe_ticks' has " +
+                               std::to_string(d.keyframe_ticks[i]) + " at row " + std::to_string(i) +
+                               ", expected a dense row 0.." + std::to_string(ticks - 1));
+    }
+  }
   return d;
 }
 

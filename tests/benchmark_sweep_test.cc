@@ -3,9 +3,11 @@
 // give byte-identical tables; bad inputs give clear errors.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -29,9 +31,8 @@ struct Output {
   std::string text;  // stdout and stderr
 };
 
-// Runs the mjbench binary with arguments (shell-quoted by the caller where needed).
-Output Mjbench(const std::string& args) {
-  const std::string cmd = std::string(MJBENCH_CLI) + " " + args + " 2>&1";
+// Runs a shell command line, capturing what it prints on stdout.
+Output Shell(const std::string& cmd) {
   Output out;
   std::FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return out;
@@ -41,6 +42,58 @@ Output Mjbench(const std::string& args) {
   const int status = ::pclose(p);
   out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return out;
+}
+
+// Runs the mjbench binary with arguments (shell-quoted by the caller where needed).
+Output Mjbench(const std::string& args) { return Shell(std::string(MJBENCH_CLI) + " " + args + " 2>&1"); }
+
+// mjbench under a file size limit of `kib` KiB, with SIGXFSZ ignored: a write past the limit fails
+// with EFBIG, the way a full disk fails with ENOSPC.
+Output MjbenchWithFileLimit(int kib, const std::string& args) {
+  return Shell("trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec " + std::string(MJBENCH_CLI) + " " + args +
+               " 2>&1");
+}
+
+// Starts `mjbench ARGS...` in the background, its output appended to `log`.
+pid_t StartMjbench(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    const std::string bin = MJBENCH_CLI;
+    argv.push_back(const_cast<char*>(bin.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The first process found whose parent is `parent` (0 if none).
+pid_t ChildOf(pid_t parent) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "stat");
+    std::string stat;
+    std::getline(in, stat);
+    const size_t close = stat.rfind(')');  // the command name may hold spaces and parentheses
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));
+    std::string state;
+    long ppid = 0;
+    fields >> state >> ppid;
+    if (ppid == parent) return static_cast<pid_t>(std::stol(name));
+  }
+  return 0;
+}
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 int Lines(const fs::path& file) {
@@ -188,6 +241,158 @@ TEST_F(SweepTest, TablesFileAndPlotsAreWritten) {
   EXPECT_TRUE(fs::exists(root_ / "plots" / "success_tiny.svg")) << o.text;
 }
 
+// Write errors are errors: the tables to a full device, or plots past the file size limit, exit
+// non-zero naming the path, and never print "wrote".
+TEST_F(SweepTest, TablesWriteErrorsExitNonZeroNamingThePath) {
+  ASSERT_EQ(baseline_->status, 0) << baseline_->text;
+  const std::string records = (root_ / "baseline").string();
+  Output o = Mjbench("tables " + records + " --out /dev/full");
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("cannot write /dev/full: No space left on device"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("wrote"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find('\n'), o.text.size() - 1) << o.text;
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));  // written in place, not replaced by a rename
+
+  // stdout on a full device: stderr goes to the pipe, stdout to /dev/full.
+  o = Shell(std::string(MJBENCH_CLI) + " tables " + records + " 2>&1 >/dev/full");
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("cannot write the tables to standard output: No space left on device"), std::string::npos)
+      << o.text;
+
+  const fs::path plots = root_ / "plots_full";
+  o = MjbenchWithFileLimit(0, "tables " + records + " --plots " + plots.string());
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("cannot write " + (plots / "success_tiny.svg").string()), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("File too large"), std::string::npos) << o.text;
+  EXPECT_FALSE(fs::exists(plots / "success_tiny.svg"));
+  EXPECT_FALSE(fs::exists(plots / "success_tiny.svg.tmp"));
+}
+
+// A folder is locked by the sweep writing to it: a second sweep is refused naming the holder's
+// pid, and runs once the lock is released.
+TEST_F(SweepTest, SecondSweepIntoALockedFolderIsRefused) {
+  const fs::path dir = root_ / "locked";
+  fs::create_directories(dir);
+  const int fd = ::open((dir / (RecordsFileName(0, 1) + ".lock")).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string pid = std::to_string(::getpid());
+  ASSERT_EQ(::write(fd, (pid + "\n").data(), pid.size() + 1), static_cast<ssize_t>(pid.size() + 1));
+  const std::string sweep = "sweep --protocol " + protocol_ + " --policy random --out " + dir.string();
+  Output o = Mjbench(sweep);
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("records file " + (dir / RecordsFileName(0, 1)).string() + " is in use by another sweep (pid " +
+                        pid + ")"),
+            std::string::npos)
+      << o.text;
+  EXPECT_EQ(o.text.find('\n'), o.text.size() - 1) << o.text;
+  EXPECT_EQ(Lines(dir / RecordsFileName(0, 1)), 0);
+  // Another shard of the sweep runs beside it, into the same folder.
+  o = Mjbench(sweep + " --shard 1/2");
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_GT(Lines(dir / RecordsFileName(1, 2)), 0);
+  ::close(fd);  // released
+  o = Mjbench(sweep);
+  EXPECT_EQ(o.status, 0) << o.text;
+  // It runs what the other shard did not record.
+  EXPECT_EQ(Lines(dir / RecordsFileName(0, 1)) + Lines(dir / RecordsFileName(1, 2)), kEpisodes * kSeeds);
+  EXPECT_EQ(ReadRecords({dir.string()}).records.size(), static_cast<size_t>(kEpisodes * kSeeds));
+}
+
+// A worker killed from outside (kill -9, the OOM killer): its episode is recorded worker_crashed
+// with what killed it, the log names the worker, the signal and the episode, and a resume runs
+// the episode again; the crash record moves to worker_crashes.jsonl, so tables count the
+// episode once, with its real result.
+TEST_F(SweepTest, WorkerKilledFromOutsideIsRecordedAndRetriedOnResume) {
+  constexpr int kEpisodesHere = 15;
+  const fs::path dir = root_ / "worker_killed";
+  const fs::path file = dir / RecordsFileName(0, 1);
+  const fs::path log = root_ / "worker_killed.log";
+  const std::vector<std::string> args = {"sweep",    "--protocol", protocol_,
+                                         "--policy", "oracle",     "--workers",
+                                         "1",        "--episodes", std::to_string(kEpisodesHere),
+                                         "--out",    dir.string()};
+  const pid_t sweep = StartMjbench(args, log);
+  ASSERT_GT(sweep, 0);
+  struct KillUnlessReaped {
+    pid_t pid;
+    ~KillUnlessReaped() {
+      if (pid > 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  } guard{sweep};  // a failed assertion must not leave a stopped sweep behind
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (Lines(file) < 1 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // Stopped, the sweep holds its lock and its worker's episode stays in flight (what the worker
+  // sends is not read until it goes on), whatever the speed of the episodes.
+  ASSERT_EQ(::kill(sweep, SIGSTOP), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(sweep, &status, WUNTRACED), sweep);
+  ASSERT_TRUE(WIFSTOPPED(status)) << "the sweep ended before it was stopped: " << ReadText(log);
+  const pid_t worker = ChildOf(sweep);
+  ASSERT_GT(worker, 0) << "no worker process found";
+  ASSERT_EQ(::kill(worker, SIGKILL), 0);
+  // Meanwhile a second sweep into the folder is refused, naming the first.
+  std::string joined;
+  for (const std::string& a : args) joined += " " + a;
+  const Output second = Mjbench(joined);
+  EXPECT_NE(second.status, 0) << second.text;
+  EXPECT_NE(second.text.find("in use by another sweep (pid " + std::to_string(sweep) + ")"), std::string::npos)
+      << second.text;
+  ASSERT_EQ(::kill(sweep, SIGCONT), 0);
+  ASSERT_EQ(::waitpid(sweep, &status, 0), sweep);
+  guard.pid = 0;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadText(log);
+
+  const std::string text = ReadText(log);
+  EXPECT_NE(text.find("worker " + std::to_string(worker) + " killed by signal 9 (Killed) during reach_target episode"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("worker -1"), std::string::npos) << text;
+  RecordSet first = ReadRecords({dir.string()});
+  ASSERT_EQ(first.records.size(), static_cast<size_t>(kEpisodesHere * kSeeds));
+  std::string crashed_key;
+  int crashed = 0;
+  for (const EpisodeRecord& r : first.records) {
+    if (r.failure != Failure::kWorkerCrashed) continue;
+    ++crashed;
+    crashed_key = RecordKey(r);
+    EXPECT_NE(r.failure_detail.find("killed by signal 9"), std::string::npos) << r.failure_detail;
+  }
+  ASSERT_EQ(crashed, 1) << text;
+
+  const Output resume = Mjbench(joined);
+  ASSERT_EQ(resume.status, 0) << resume.text;
+  EXPECT_NE(resume.text.find("running again 1 episode whose worker crashed"), std::string::npos) << resume.text;
+  EXPECT_NE(resume.text.find(std::to_string(kEpisodesHere * kSeeds - 1) + " already recorded, 1 run"),
+            std::string::npos)
+      << resume.text;
+  const RecordSet after = ReadRecords({dir.string()});
+  EXPECT_TRUE(after.warnings.empty()) << after.warnings.front();
+  ASSERT_EQ(after.records.size(), static_cast<size_t>(kEpisodesHere * kSeeds));
+  EXPECT_EQ(Lines(file), kEpisodesHere * kSeeds);
+  for (const EpisodeRecord& r : after.records) {
+    EXPECT_NE(r.failure, Failure::kWorkerCrashed) << RecordKey(r);
+    if (RecordKey(r) == crashed_key) {
+      EXPECT_TRUE(r.success) << r.failure_detail;
+    }
+  }
+  // The crash stays on file, out of the tables' way.
+  const RecordSet history = ReadRecords({(dir / "worker_crashes.jsonl").string()});
+  ASSERT_EQ(history.records.size(), 1u);
+  EXPECT_EQ(RecordKey(history.records[0]), crashed_key);
+  EXPECT_EQ(history.records[0].failure, Failure::kWorkerCrashed);
+  // Done now: nothing runs again.
+  const Output again = Mjbench(joined);
+  EXPECT_EQ(again.status, 0) << again.text;
+  EXPECT_NE(again.text.find("already recorded"), std::string::npos) << again.text;
+  EXPECT_EQ(Lines(file), kEpisodesHere * kSeeds);
+}
+
 TEST_F(SweepTest, CorruptRecordsLineIsReportedWithItsNumberAndSkipped) {
   ASSERT_EQ(baseline_->status, 0) << baseline_->text;
   const fs::path dir = root_ / "corrupt";
@@ -329,6 +534,90 @@ TEST(TrainArgsTest, NonPositiveStepsAndNegativeSeedAreRefused) {
     EXPECT_NE(o.text.find(flag), std::string::npos) << bad << ": " << o.text;
     EXPECT_EQ(o.text.find("trained"), std::string::npos) << o.text;
   }
+}
+
+// A run folder holding another run is not overwritten: without --resume train refuses before
+// anything is loaded or written.
+TEST(TrainArgsTest, ExistingRunFolderIsRefusedWithoutResume) {
+  const fs::path run = fs::path(::testing::TempDir()) / ("mjbench_train_existing_" + std::to_string(::getpid()));
+  fs::remove_all(run);
+  fs::create_directories(run);
+  std::ofstream(run / "checkpoint.pt") << "an earlier run's checkpoint";
+  std::ofstream(run / "loss.csv") << "step,loss\n1,0.5\n";
+  const std::string args = "train --task reach_target --demos none --config none --out " + run.string();
+  Output o = Mjbench(args);
+  if (o.text.find("without libtorch") != std::string::npos) GTEST_SKIP() << "a build without libtorch";
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("train: " + run.string() + " already holds a run (checkpoint.pt, loss.csv); pass --resume"),
+            std::string::npos)
+      << o.text;
+  EXPECT_NE(o.text.find("choose another --out folder"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find('\n'), o.text.size() - 1) << o.text;
+  EXPECT_EQ(ReadText(run / "checkpoint.pt"), "an earlier run's checkpoint");
+  EXPECT_EQ(ReadText(run / "loss.csv"), "step,loss\n1,0.5\n");
+  EXPECT_FALSE(fs::exists(run / "config.json"));
+  // A run that stopped before its first checkpoint has nothing to resume: the message says so.
+  fs::remove(run / "checkpoint.pt");
+  o = Mjbench(args);
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find(run.string() + " holds loss.csv of a run stopped before its first checkpoint"),
+            std::string::npos)
+      << o.text;
+  // --resume without a checkpoint is refused before the demos are read.
+  o = Mjbench(args + " --resume");
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("train --resume: no checkpoint at " + (run / "checkpoint.pt").string()), std::string::npos)
+      << o.text;
+  fs::remove_all(run);
+}
+
+// The whole path on real demos and a tiny network: a run, a second run into its folder refused
+// with its files untouched, --resume accepted; and write errors (past a file size limit) exit
+// non-zero naming config.json or the checkpoint.
+TEST(TrainArgsTest, RealRunIsNotOverwrittenAndWriteErrorsAreNamed) {
+  const fs::path root = fs::path(::testing::TempDir()) / ("mjbench_train_real_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path config = root / "tiny.json";
+  std::ofstream(config) << R"({"name": "tiny", "model": {"cameras": ["front"], "image_size": 32,
+    "scratch_channels": [8, 8, 16, 16], "d_model": 32, "fusion": {"layers": 1, "d_state": 16, "headdim": 16,
+    "chunk": 16, "heads": 2}, "points": 128, "geo_tokens": 8, "group_size": 8, "text_max_tokens": 8,
+    "head_hidden": 32}, "train": {"steps": 2, "batch": 2, "warmup": 1, "loader_threads": 0, "log_every": 1,
+    "checkpoint_every": 1000}})";
+  const Output demos =
+      Mjbench("demos --task reach_target --episodes 1 --cameras front --size 32 --out " + (root / "demos").string());
+  if (demos.text.find("without libtorch") != std::string::npos) GTEST_SKIP() << "a build without libtorch";
+  ASSERT_EQ(demos.status, 0) << demos.text;
+  const std::string common = "train --task reach_target --demos " + (root / "demos").string() + " --config " +
+                             config.string() + " --quiet --out ";
+  const fs::path run = root / "run";
+  Output o = Mjbench(common + run.string());
+  if (o.text.find("without libtorch") != std::string::npos) GTEST_SKIP() << "a build without libtorch";
+  ASSERT_EQ(o.status, 0) << o.text;
+  const std::string checkpoint = ReadText(run / "checkpoint.pt"), loss = ReadText(run / "loss.csv");
+  ASSERT_FALSE(checkpoint.empty());
+  EXPECT_EQ(std::count(loss.begin(), loss.end(), '\n'), 1 + 2);
+  o = Mjbench(common + run.string() + " --steps 1");
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find(run.string() + " already holds a run (checkpoint.pt, loss.csv, config.json); pass --resume"),
+            std::string::npos)
+      << o.text;
+  EXPECT_EQ(ReadText(run / "checkpoint.pt"), checkpoint);
+  EXPECT_EQ(ReadText(run / "loss.csv"), loss);
+  o = Mjbench(common + run.string() + " --resume");
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_EQ(ReadText(run / "loss.csv"), loss);  // already at its last step: every row kept, none added
+
+  o = MjbenchWithFileLimit(0, common + (root / "no_space").string());
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("cannot write " + (root / "no_space" / "config.json").string()), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("trained"), std::string::npos) << o.text;
+  o = MjbenchWithFileLimit(16, common + (root / "small_space").string());
+  EXPECT_NE(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("cannot write " + (root / "small_space" / "checkpoint.pt").string()), std::string::npos)
+      << o.text;
+  EXPECT_FALSE(fs::exists(root / "small_space" / "checkpoint.pt"));
+  fs::remove_all(root);
 }
 
 TEST(TasksCheckTest, ExpertSolvesSeededEpisodes) {

@@ -1,10 +1,15 @@
 // Tables and plots from records alone: cell statistics, averages and ranks, the paper's reported
 // rows, the COLOSSEUM and ablation layouts, and byte-identical output whatever the record order.
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "results/output_file.h"
 #include "results/plots.h"
 #include "results/tables.h"
 
@@ -135,6 +140,38 @@ TEST(TablesTest, BadFormatOrLayoutIsNamed) {
   EXPECT_THROW(ParseLayout("figure"), std::invalid_argument);
   EXPECT_EQ(ParseFormat("md"), Format::kMarkdown);
   EXPECT_TRUE(Contains(RenderTables({}, {}), "No records"));
+}
+
+// Every write, sync and close of an output is checked: a full device is an error naming the path,
+// a regular file is replaced whole (no temporary file left), and a device is never renamed over.
+TEST(OutputFileTest, WriteErrorsNameThePathAndFilesAreReplacedWhole) {
+  const std::string path = ::testing::TempDir() + "/mjbench_output_" + std::to_string(::getpid()) + ".txt";
+  WriteFileAtomically(path, "first\n");
+  WriteFileAtomically(path, "second\n");
+  std::ifstream in(path);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), "second\n");
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  std::filesystem::remove(path);
+
+  for (const bool atomically : {true, false}) {
+    try {
+      atomically ? WriteFileAtomically("/dev/full", "table\n") : WriteFile("/dev/full", "table\n");
+      ADD_FAILURE() << "wrote to /dev/full";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "cannot write /dev/full: No space left on device");
+    }
+  }
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/full"));
+  OutputFile append("/dev/full", OutputFile::Mode::kAppend);
+  EXPECT_THROW(append.Write("row\n"), std::runtime_error);
+  try {
+    WriteFileAtomically("/nonexistent-folder/table.md", "x");
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder/table.md.tmp: No such file or directory"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

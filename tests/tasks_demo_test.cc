@@ -1,9 +1,13 @@
 // Demonstrations: HDF5 round trip and PerAct's keyframe discovery against the expert's keyframes.
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -74,6 +78,189 @@ TEST(DemoTest, CorruptFilesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
   }
   std::filesystem::remove(path);
+}
+
+// A reach_target demo with the front camera only, written once for the tests below.
+const std::string& SmallDemoFile() {
+  static const std::string path = [] {
+    TaskWorld world(MakeTask("reach_target"));
+    sim::RenderOptions front;
+    front.cameras = {"front"};
+    sim::Renderer renderer(world.scene(), front);
+    Demo demo;
+    const uint64_t seed = EpisodeSeed("reach_target", Split::kTrain, 0);
+    EXPECT_TRUE(RecordExpertDemo(world, renderer, 0, seed, Split::kTrain, &demo).success);
+    const std::string p = TempPath("small.h5");
+    WriteDemo(p, demo);
+    return p;
+  }();
+  return path;
+}
+
+// A copy of the small demo with one dataset replaced by one of another shape or type (zeros).
+std::string WithDataset(const std::string& name, const std::string& dataset, hid_t type,
+                        const std::vector<hsize_t>& dims) {
+  const std::string path = TempPath(name + ".h5");
+  std::filesystem::copy_file(SmallDemoFile(), path, std::filesystem::copy_options::overwrite_existing);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  EXPECT_GE(file, 0);
+  EXPECT_GE(H5Ldelete(file, dataset.c_str(), H5P_DEFAULT), 0) << dataset;
+  size_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  const std::vector<char> zeros(n * H5Tget_size(type), 0);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t set = H5Dcreate2(file, dataset.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(set, 0) << dataset;
+  if (n > 0) {
+    EXPECT_GE(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros.data()), 0);
+  }
+  H5Dclose(set);
+  H5Sclose(space);
+  H5Fclose(file);
+  return path;
+}
+
+// ReadDemo throws one line naming the file and `fragments`.
+void ExpectReadError(const std::string& path, const std::vector<std::string>& fragments) {
+  try {
+    ReadDemo(path);
+    ADD_FAILURE() << path << " was read";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    for (const std::string& f : fragments) EXPECT_NE(what.find(f), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  std::filesystem::remove(path);
+}
+
+// Every dataset is checked before it is read: one with another shape used to be read past the end
+// of the buffers sized from the others (ASan: heap-buffer-overflow), or copied in part.
+TEST(DemoTest, DatasetsOfAnotherShapeOrTypeAreClearErrors) {
+  const Demo good = ReadDemo(SmallDemoFile());
+  const hsize_t frames = good.keyframes.size(), k = good.actions.size(), ticks = good.dense.size();
+  const hsize_t h = good.keyframes[0].cameras.at(0).camera.height, w = good.keyframes[0].cameras[0].camera.width;
+  const hsize_t dof = good.dense[0].joint_positions.size();
+  ASSERT_GT(k, 0u);
+  auto shape = [](std::vector<hsize_t> d) {
+    std::string s = "[";
+    for (size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
+    return s + "]";
+  };
+  struct Case {
+    std::string dataset;
+    hid_t type;
+    std::vector<hsize_t> dims;
+    std::string expected;  // what the error says was expected
+  };
+  const std::string hw = std::to_string(h) + ", " + std::to_string(w);
+  const std::string f = std::to_string(frames);
+  const std::vector<Case> cases = {
+      {"keyframes/front/depth", H5T_NATIVE_FLOAT, {frames, h / 2, w}, "[" + f + ", " + hw + "]"},
+      {"keyframes/front/depth", H5T_NATIVE_FLOAT, {frames, h * w}, "[" + f + ", " + hw + "]"},
+      {"keyframes/front/mask", H5T_NATIVE_INT32, {frames - 1, h, w}, "[" + f + ", " + hw + "]"},
+      {"keyframes/front/points", H5T_NATIVE_FLOAT, {frames, h, w, 2}, "[" + f + ", " + hw + ", 3]"},
+      {"keyframes/front/rgb", H5T_NATIVE_UINT8, {frames, h, w}, "[" + f + ", n, n, 3]"},
+      {"keyframes/front/intrinsics", H5T_NATIVE_DOUBLE, {frames, 3}, "[" + f + ", 3, 3]"},
+      {"keyframes/front/extrinsics", H5T_NATIVE_DOUBLE, {1, 4, 4}, "[" + f + ", 4, 4]"},
+      {"keyframes/time", H5T_NATIVE_DOUBLE, {frames + 1}, "[" + f + "]"},
+      {"keyframes/low_dim/gripper_pose", H5T_NATIVE_DOUBLE, {frames, 6}, "[" + f + ", 7]"},
+      {"keyframes/low_dim/joint_velocities",
+       H5T_NATIVE_DOUBLE,
+       {frames, dof - 1},
+       "[" + f + ", " + std::to_string(dof) + "]"},
+      {"dense/low_dim/finger_positions", H5T_NATIVE_DOUBLE, {ticks, 1}, "[" + std::to_string(ticks) + ", 2]"},
+      {"dense/low_dim/gripper_open", H5T_NATIVE_DOUBLE, {ticks - 1}, "[" + std::to_string(ticks) + "]"},
+      {"dense/keyframe_ticks", H5T_NATIVE_INT, {k + 1}, "[" + std::to_string(k) + "]"},
+      {"actions", H5T_NATIVE_DOUBLE, {k, 8}, "[n, 9]"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    SCOPED_TRACE(c.dataset + " " + shape(c.dims));
+    ExpectReadError(WithDataset("shape" + std::to_string(i), c.dataset, c.type, c.dims),
+                    {"dataset '" + c.dataset + "'", "has shape " + shape(c.dims), "expected " + c.expected});
+  }
+  // Another element type: named with the expected one, never converted or read into a buffer of
+  // another element size.
+  ExpectReadError(WithDataset("type_depth", "keyframes/front/depth", H5T_NATIVE_INT32, {frames, h, w}),
+                  {"dataset 'keyframes/front/depth'", "has type int32, expected float32"});
+  ExpectReadError(WithDataset("type_rgb", "keyframes/front/rgb", H5T_NATIVE_UINT16, {frames, h, w, 3}),
+                  {"dataset 'keyframes/front/rgb'", "has type uint16, expected uint8"});
+  ExpectReadError(WithDataset("type_ticks", "dense/keyframe_ticks", H5T_NATIVE_DOUBLE, {k}),
+                  {"dataset 'dense/keyframe_ticks'", "has type float64, expected int32"});
+  // A keyframe tick outside the dense rows.
+  {
+    const std::string path = TempPath("tick_range.h5");
+    std::filesystem::copy_file(SmallDemoFile(), path, std::filesystem::copy_options::overwrite_existing);
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t set = H5Dopen2(file, "dense/keyframe_ticks", H5P_DEFAULT);
+    std::vector<int> bad(k, static_cast<int>(ticks));
+    ASSERT_GE(H5Dwrite(set, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, bad.data()), 0);
+    H5Dclose(set);
+    H5Fclose(file);
+    ExpectReadError(path, {"dataset 'dense/keyframe_ticks'", "expected a dense row 0.." + std::to_string(ticks - 1)});
+  }
+  // An attribute with more values than the one it must hold (read into a single double before).
+  {
+    const std::string path = TempPath("near.h5");
+    std::filesystem::copy_file(SmallDemoFile(), path, std::filesystem::copy_options::overwrite_existing);
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t group = H5Gopen2(file, "keyframes/front", H5P_DEFAULT);
+    ASSERT_GE(H5Adelete(group, "near"), 0);
+    const hsize_t n = 64;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t attr = H5Acreate2(group, "near", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const std::vector<double> values(n, 0.01);
+    ASSERT_GE(H5Awrite(attr, H5T_NATIVE_DOUBLE, values.data()), 0);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Gclose(group);
+    H5Fclose(file);
+    ExpectReadError(path, {"attribute 'keyframes/front/near'", "holds 64 values, expected 1"});
+  }
+}
+
+// Write errors are errors: a full disk (here the file size limit) is a std::runtime_error naming
+// the file, neither the demo nor its temporary file is left behind, and the process goes on (an
+// HDF5 file whose close failed used to crash it at exit).
+TEST(DemoTest, WriteFailuresNameTheFileAndLeaveNothing) {
+  const Demo demo = ReadDemo(SmallDemoFile());
+  const std::string path = TempPath("full.h5");
+  std::filesystem::remove(path);
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  struct sigaction ignore {
+  }, previous{};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGXFSZ, &ignore, &previous);  // a write past the limit then fails with EFBIG
+  rlimit small = saved;
+  small.rlim_cur = 16 * 1024;  // the demo's images alone are larger
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string what;
+  try {
+    WriteDemo(path, demo);
+  } catch (const std::runtime_error& e) {
+    what = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  ::sigaction(SIGXFSZ, &previous, nullptr);
+  ASSERT_FALSE(what.empty()) << "WriteDemo succeeded past the file size limit";
+  EXPECT_NE(what.find("cannot write " + path + ".tmp: File too large"), std::string::npos) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+
+  // A folder in the way is not replaced by the rename.
+  const std::string folder = TempPath("folder.h5");
+  std::filesystem::create_directories(folder);
+  try {
+    WriteDemo(folder, demo);
+    ADD_FAILURE() << "wrote over a folder";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(folder + ": Is a directory"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::is_directory(folder));
+  std::filesystem::remove_all(folder);
 }
 
 // The expert's keyframes of every registered task are found again by PerAct's heuristic on the

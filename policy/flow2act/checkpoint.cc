@@ -1,6 +1,7 @@
 #include "policy/flow2act/checkpoint.h"
 
 #include "policy/flow2act/backbone.h"
+#include "results/output_file.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -93,13 +94,19 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& meta, Flow2ActNet
     optimizer->save(o);
     archive.write("optimizer", o);
   }
-  const std::string tmp = path + ".tmp";
+  // Serialised in memory and written by WriteFileAtomically, whose every write, fsync, close and
+  // rename is checked: libtorch's own file writer leaves a full disk to a stream state it may not
+  // check, and never syncs.
+  std::string bytes;
   try {
-    archive.save_to(tmp);
+    archive.save_to([&bytes](const void* data, size_t size) {
+      bytes.append(static_cast<const char*>(data), size);
+      return size;
+    });
   } catch (const c10::Error& err) {
-    throw std::runtime_error("checkpoint '" + path + "': cannot be written: " + err.what_without_backtrace());
+    throw std::runtime_error("checkpoint '" + path + "': cannot be serialised: " + err.what_without_backtrace());
   }
-  std::filesystem::rename(tmp, path);
+  results::WriteFileAtomically(path, bytes);
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer* optimizer_out) {

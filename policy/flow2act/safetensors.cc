@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "results/output_file.h"
+
 namespace mjbench::flow2act {
 namespace {
 
@@ -614,35 +616,31 @@ void WriteSafetensors(const std::string& path, const std::map<std::string, torch
   header += '}';
   while (header.size() % 8 != 0) header += ' ';
 
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path temp = target.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) FileError(path, "cannot create temporary file '" + temp.string() + "': " + std::strerror(errno));
+  // Streamed to a temporary file whose every write, fsync and close is checked, then renamed into
+  // place (WriteFileAtomically's steps, without holding the whole file in memory). A device or pipe
+  // at `path` is written in place, never replaced by the rename.
+  const bool in_place = results::IsSpecialFile(path);
+  const std::string temp = in_place ? path : path + ".tmp." + std::to_string(::getpid());
+  try {
+    results::OutputFile out(temp);
     const uint64_t header_size = header.size();
     char length[8];
     std::memcpy(length, &header_size, 8);
-    out.write(length, 8);
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.Write(std::string_view(length, 8));
+    out.Write(header);
     for (const auto& [name, copy] : data) {
-      const auto bytes = static_cast<std::streamsize>(copy.numel() * copy.element_size());
-      if (bytes > 0) out.write(static_cast<const char*>(copy.data_ptr()), bytes);
+      const auto bytes = static_cast<size_t>(copy.numel() * copy.element_size());
+      if (bytes > 0) out.Write(std::string_view(static_cast<const char*>(copy.data_ptr()), bytes));
     }
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      fs::remove(temp, ignored);
-      FileError(path, "writing the temporary file '" + temp.string() + "' failed");
+    out.Sync();
+    out.Close();
+    if (!in_place) {
+      if (::rename(temp.c_str(), path.c_str()) != 0) throw results::FileError("rename " + temp + " to", path);
+      results::SyncParentFolder(path);
     }
-  }
-  std::error_code ec;
-  fs::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    FileError(path, "cannot rename the temporary file into place: " + ec.message());
+  } catch (const std::runtime_error& e) {
+    if (!in_place) ::unlink(temp.c_str());
+    FileError(path, e.what());
   }
 }
 

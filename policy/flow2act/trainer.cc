@@ -17,6 +17,7 @@
 #include "policy/flow2act/backbone.h"
 #include "policy/flow2act/points.h"
 #include "policy/flow2act/train_api.h"
+#include "results/output_file.h"
 #include "sim/random.h"
 #include "tasks/demo.h"
 
@@ -65,6 +66,54 @@ std::vector<std::string> EpisodeFiles(const std::string& dir) {
 
 void ApplyLearningRate(torch::optim::Optimizer& optimizer, double lr) {
   for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+}
+
+// The files a run writes into its folder.
+constexpr const char* kRunFiles[] = {"checkpoint.pt", "loss.csv", "config.json"};
+
+// A fresh run must not overwrite another run's checkpoint and loss curve; a resumed run needs the
+// checkpoint it continues. Checked before any demo is loaded or any file written.
+void CheckRunFolder(const std::string& dir, bool resume) {
+  const std::string checkpoint = dir + "/checkpoint.pt";
+  if (resume) {
+    if (!fs::exists(checkpoint)) throw std::runtime_error("train --resume: no checkpoint at " + checkpoint);
+    return;
+  }
+  std::string found;
+  for (const char* name : kRunFiles) {
+    if (fs::exists(dir + "/" + name)) found += (found.empty() ? "" : ", ") + std::string(name);
+  }
+  if (found.empty()) return;
+  if (fs::exists(checkpoint)) {
+    throw std::runtime_error("train: " + dir + " already holds a run (" + found +
+                             "); pass --resume to continue it, or choose another --out folder");
+  }
+  throw std::runtime_error("train: " + dir + " holds " + found +
+                           " of a run stopped before its first checkpoint (nothing to resume); remove them, or "
+                           "choose another --out folder");
+}
+
+// The loss curve of a run: on resume, rows past the checkpoint's step are dropped (they will be
+// redone); a row is labelled with the number of steps done, so row `step` is the checkpoint's own
+// and stays. Rewritten whole (a crash leaves the old curve), then appended to row by row.
+void StartLossCurve(const std::string& path, int64_t step) {
+  std::string text = "step,loss,flow_loss,flow_error,open_bce,ignore_bce,lr,drs_active,samples_per_s\n";
+  if (step > 0 && fs::exists(path)) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);
+    for (int row = 2; std::getline(in, line); ++row) {
+      int64_t row_step = -1;
+      try {
+        row_step = std::stoll(line.substr(0, line.find(',')));
+      } catch (const std::exception&) {
+        throw std::runtime_error("train --resume: " + path + ":" + std::to_string(row) + ": '" + line.substr(0, 40) +
+                                 "' does not start with a step number");
+      }
+      if (row_step <= step) text += line + "\n";
+    }
+  }
+  results::WriteFileAtomically(path, text);
 }
 
 }  // namespace
@@ -239,6 +288,7 @@ double PeakRssMiB() {
 
 TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const TrainOptions& options) {
   if (demos.samples.empty()) throw std::runtime_error("train: no keyframe samples");
+  CheckRunFolder(options.out_dir, options.resume);
   fs::create_directories(options.out_dir);
   const std::string checkpoint_path = options.out_dir + "/checkpoint.pt";
   const std::string csv_path = options.out_dir + "/loss.csv";
@@ -254,7 +304,6 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       throw std::runtime_error("train --resume: the config differs from the one in " + checkpoint_path);
     }
   } else {
-    if (options.resume) throw std::runtime_error("train --resume: no checkpoint at " + checkpoint_path);
     meta = NewRunMeta(config, demos, options.steps > 0 ? options.steps : config.train.steps);
     torch::manual_seed(config.train.seed);
     model = MakeNetwork(meta);
@@ -269,23 +318,10 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
                                 torch::optim::AdamWOptions(config.train.lr).weight_decay(config.train.weight_decay));
   if (meta.step > 0) LoadOptimizerState(checkpoint_path, optimizer);
 
-  // The loss curve: on resume, rows past the checkpoint's step are dropped (they will be redone); a row
-  // is labelled with the number of steps done, so row meta.step is the checkpoint's own and stays.
-  {
-    std::vector<std::string> kept;
-    if (meta.step > 0 && fs::exists(csv_path)) {
-      std::ifstream in(csv_path);
-      std::string line;
-      std::getline(in, line);
-      while (std::getline(in, line)) {
-        if (std::stoll(line.substr(0, line.find(','))) <= meta.step) kept.push_back(line);
-      }
-    }
-    std::ofstream out(csv_path, std::ios::trunc);
-    out << "step,loss,flow_loss,flow_error,open_bce,ignore_bce,lr,drs_active,samples_per_s\n";
-    for (const std::string& l : kept) out << l << "\n";
-  }
-  std::ofstream csv(csv_path, std::ios::app);
+  // Written once the checkpoint (if resuming) has been checked against it.
+  results::WriteFileAtomically(options.out_dir + "/config.json", ToJson(config).dump(2) + "\n");
+  StartLossCurve(csv_path, meta.step);
+  results::OutputFile csv(csv_path, results::OutputFile::Mode::kAppend);
 
   const int64_t total = meta.total_steps;
   std::deque<std::future<Batch>> prefetch;
@@ -346,7 +382,7 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       std::snprintf(row, sizeof(row), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%d,%.1f", static_cast<long long>(meta.step),
                     last_loss, loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce, lr, drs_active ? 1 : 0,
                     rate);
-      csv << row << "\n" << std::flush;
+      csv.Write(std::string(row) + "\n");
       if (options.progress) {
         const double elapsed = std::chrono::duration<double>(now - start).count();
         const double eta =
@@ -361,10 +397,14 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
     }
     const bool stop = options.stop_after >= 0 && meta.step >= options.stop_after;
     if (meta.step % config.train.checkpoint_every == 0 || meta.step == total || stop) {
+      // The curve up to the checkpoint survives whatever the checkpoint survives: a resume keeps
+      // those rows and redoes only the later ones.
+      csv.Sync();
       SaveCheckpoint(checkpoint_path, meta, model, ema, &optimizer);
     }
     if (stop) break;
   }
+  csv.Close();
   summary.steps = meta.step;
   summary.final_loss = last_loss;
   summary.peak_rss_mib = PeakRssMiB();
@@ -378,15 +418,11 @@ namespace mjbench::flow2act {
 
 TrainReport RunTraining(const TrainRequest& request) {
   const auto start = std::chrono::steady_clock::now();
+  CheckRunFolder(request.out_dir, request.resume);
   Flow2ActConfig config = LoadConfig(request.config_path);
   if (request.seed >= 0) config.train.seed = static_cast<uint64_t>(request.seed);
   torch::set_num_threads(1);  // one torch thread on 2 cores: more only slows OpenBLAS down
   const DemoSet demos = LoadDemoSet(request.demos_dir, request.tasks, config.model, request.max_demos);
-  fs::create_directories(request.out_dir);
-  {
-    std::ofstream out(request.out_dir + "/config.json");
-    out << ToJson(config).dump(2) << "\n";
-  }
   TrainOptions options;
   options.out_dir = request.out_dir;
   options.steps = request.steps;
