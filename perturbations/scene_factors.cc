@@ -11,6 +11,9 @@
 #include "tasks/colors.h"
 
 namespace mjbench::perturbations {
+
+std::map<std::string, FactorFactory> TextureFactors();  // texture_factors.cc
+
 namespace {
 
 std::vector<int> GeomsOf(const sim::Scene& scene, int body) {
@@ -175,7 +178,8 @@ FactorFactory Colour(const std::string& name, ObjectTargets TaskFactors::*target
 }  // namespace
 
 std::map<std::string, FactorFactory> BuiltinFactors() {
-  return {
+  std::map<std::string, FactorFactory> factors = TextureFactors();
+  factors.merge(std::map<std::string, FactorFactory>{
       {"MO_Color", Colour("MO_Color", &TaskFactors::mo_color)},
       {"RO_Color", Colour("RO_Color", &TaskFactors::ro_color)},
       {"Light_Color", Simple<LightColor>("Light_Color")},
@@ -183,7 +187,8 @@ std::map<std::string, FactorFactory> BuiltinFactors() {
       {"Camera_Pose", Simple<CameraPose>("Camera_Pose")},
       {"Object_Friction", Simple<ObjectFriction>("Object_Friction")},
       {"Object_Mass", Simple<ObjectMass>("Object_Mass")},
-  };
+  });
+  return factors;
 }
 
 }  // namespace mjbench::perturbations

@@ -24,8 +24,8 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   TaskFactors reach_and_drag;
   reach_and_drag.mo_color = {{"stick"}, false};
   reach_and_drag.ro_color = {{"cube"}, false};
-  reach_and_drag.mo_texture = {{"stick"}, false};
-  reach_and_drag.ro_texture = {{"cube"}, false};
+  reach_and_drag.mo_texture = {{"stick"}, false, sim::TextureMapping::kCube, 0.1};
+  reach_and_drag.ro_texture = {{"cube"}, false, sim::TextureMapping::kCube, 0.1};
   reach_and_drag.mo_size = {{"stick"}, 0.8, 1.1, false};
   reach_and_drag.ro_size = {{"cube"}, 0.5, 1.0, false};
   reach_and_drag.friction = {{"cube"}, 0.75, 1.0, true};

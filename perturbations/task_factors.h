@@ -12,15 +12,20 @@
 #include <string>
 #include <vector>
 
+#include "sim/scene.h"
 #include "tasks/task.h"
 
 namespace mjbench::perturbations {
 
 // Objects whose colour or texture a factor draws: one draw per body, or one for all of them
-// (COLOSSEUM's color_same).
+// (COLOSSEUM's color_same). A texture is mapped as COLOSSEUM maps it: projected along the
+// object's z (plane, its default) or on every face (cube; also for its sphere mapping), the image
+// spanning `uv` metres (its uv scale).
 struct ObjectTargets {
   std::vector<std::string> bodies;
   bool same = false;
+  sim::TextureMapping mapping = sim::TextureMapping::kPlane;
+  double uv = 1.0;
 };
 
 // Objects a factor gives a value drawn uniformly from [low, high] (a scale, a friction

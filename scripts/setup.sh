@@ -11,6 +11,7 @@ packages=(
   libompl-dev libfcl-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   libhdf5-dev libtorch-dev libopenblas0-pthread
+  libopencv-core-dev libopencv-imgproc-dev
 )
 missing=()
 for p in "${packages[@]}"; do

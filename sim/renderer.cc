@@ -45,6 +45,8 @@ Renderer::Renderer(const Scene& scene, RenderOptions options) : scene_(scene), o
   vscene_.flags[mjRND_REFLECTION] = options_.profile == RenderProfile::kPretty ? 1 : 0;
 
   geom_body_.assign(m->geom_bodyid, m->geom_bodyid + m->ngeom);
+  texture_revisions_.assign(static_cast<size_t>(m->ntex), 0);
+  UploadChangedTextures();  // the context was made from the model's images; later edits are uploads
   rgb_buffer_.resize(static_cast<size_t>(width_) * height_ * 3);
   seg_buffer_.resize(static_cast<size_t>(width_) * height_ * 3);
   depth_buffer_.resize(static_cast<size_t>(width_) * height_);
@@ -84,8 +86,19 @@ CameraModel Renderer::Camera(const mjData* d, const std::string& name) const {
   return c;
 }
 
+void Renderer::UploadChangedTextures() {
+  const mjModel* m = scene_.model();
+  for (int t = 0; t < m->ntex; ++t) {
+    const uint64_t revision = scene_.texture_revision(t);
+    if (revision == texture_revisions_[static_cast<size_t>(t)]) continue;
+    RunGuarded([&] { mjr_uploadTexture(m, &context_, t); });
+    texture_revisions_[static_cast<size_t>(t)] = revision;
+  }
+}
+
 std::vector<CameraFrame> Renderer::Render(mjData* data) {
   gl_->MakeCurrent();
+  UploadChangedTextures();
   std::vector<CameraFrame> frames(options_.cameras.size());
   const mjModel* m = scene_.model();
   // Geometry is gathered once per observation; each camera only moves the viewpoint.
@@ -101,6 +114,7 @@ std::vector<CameraFrame> Renderer::Render(mjData* data) {
 
 CameraFrame Renderer::RenderCamera(mjData* data, const std::string& camera) {
   gl_->MakeCurrent();
+  UploadChangedTextures();
   const mjModel* m = scene_.model();
   vcam_.type = mjCAMERA_FIXED;
   vcam_.fixedcamid = scene_.CameraId(camera);

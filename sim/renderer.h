@@ -45,6 +45,8 @@ class Renderer {
 
  private:
   void RenderOne(mjData* data, int camera_id, CameraFrame& frame);
+  // Uploads the textures whose images the scene changed since this renderer last saw them.
+  void UploadChangedTextures();
 
   const Scene& scene_;
   RenderOptions options_;
@@ -55,7 +57,8 @@ class Renderer {
   mjrContext context_;
   mjvOption vopt_;
   mjvCamera vcam_;
-  std::vector<int> geom_body_;  // geom id -> body id
+  std::vector<int> geom_body_;               // geom id -> body id
+  std::vector<uint64_t> texture_revisions_;  // per texture, as last uploaded
   std::vector<unsigned char> rgb_buffer_;
   std::vector<unsigned char> seg_buffer_;
   std::vector<float> depth_buffer_;

@@ -32,12 +32,14 @@ Quat CameraLookAlong(const Vec3& dir, const Vec3& up_hint) {
 const Vec3 kWristCameraPos(0.042849, -0.000400, -0.013167);
 const Quat kWristCameraQuat(0.006567, 0.707077, 0.707076, 0.006567);
 
-Geom StaticBox(const std::string& name, const Vec3& half, const Vec3& pos, const Rgba& rgba) {
+Geom StaticBox(const std::string& name, const Vec3& half, const Vec3& pos, const Rgba& rgba,
+               const Quat& quat = Quat::Identity()) {
   Geom g;
   g.name = name;
   g.type = GeomType::kBox;
   g.size = half;
   g.pos = pos;
+  g.quat = quat;
   g.rgba = rgba;
   g.contype = contact::kFixture;
   g.conaffinity = contact::kObject;
@@ -84,6 +86,7 @@ SceneBuilder::SceneBuilder(SceneOptions options) : options_(std::move(options)) 
   doc_.options.offscreen_width = options_.image_width;
   doc_.options.offscreen_height = options_.image_height;
   AddRoom();
+  AddTextureSlots();
   robot_ = ImportUrdf(options_.robot_urdf, options_.robot);
   Body base = robot_.base;
   base.pos = options_.robot_base;
@@ -108,11 +111,21 @@ void SceneBuilder::AddRoom() {
   floor.contype = contact::kFixture;
   floor.conaffinity = contact::kObject;
   room.geoms.push_back(floor);
+  // Each wall's local z is its normal, so that a 2D texture (projected along local z) covers its
+  // face: along x and y local axes lie the wall's width and height.
   const Rgba wall = {0.82, 0.82, 0.80, 1};
-  room.geoms.push_back(StaticBox("wall_back", Vec3(0.05, 3.0, 1.5), Vec3(-1.8, 0, 1.5), wall));
-  room.geoms.push_back(StaticBox("wall_front", Vec3(0.05, 3.0, 1.5), Vec3(3.0, 0, 1.5), wall));
-  room.geoms.push_back(StaticBox("wall_left", Vec3(2.5, 0.05, 1.5), Vec3(0.6, 2.4, 1.5), wall));
-  room.geoms.push_back(StaticBox("wall_right", Vec3(2.5, 0.05, 1.5), Vec3(0.6, -2.4, 1.5), wall));
+  auto facing = [](const Vec3& width, const Vec3& normal) {
+    Eigen::Matrix3d r;
+    r.col(0) = width;
+    r.col(1) = Vec3::UnitZ();
+    r.col(2) = normal;
+    return Quat(r);
+  };
+  const Quat along_x = facing(Vec3::UnitY(), Vec3::UnitX()), along_y = facing(-Vec3::UnitX(), Vec3::UnitY());
+  room.geoms.push_back(StaticBox("wall_back", Vec3(3.0, 1.5, 0.05), Vec3(-1.8, 0, 1.5), wall, along_x));
+  room.geoms.push_back(StaticBox("wall_front", Vec3(3.0, 1.5, 0.05), Vec3(3.0, 0, 1.5), wall, along_x));
+  room.geoms.push_back(StaticBox("wall_left", Vec3(2.5, 1.5, 0.05), Vec3(0.6, 2.4, 1.5), wall, along_y));
+  room.geoms.push_back(StaticBox("wall_right", Vec3(2.5, 1.5, 0.05), Vec3(0.6, -2.4, 1.5), wall, along_y));
   doc_.world.children.push_back(room);
 
   Body table;
@@ -155,6 +168,15 @@ void SceneBuilder::AddRoom() {
                          {0.35, 0.35, 0.35},
                          {0.1, 0.1, 0.1},
                          {0.05, 0.05, 0.05}});
+}
+
+void SceneBuilder::AddTextureSlots() {
+  auto add = [&](const std::string& name, const char* type, int size) {
+    doc_.textures.push_back({name, type, "flat", {1, 1, 1}, {1, 1, 1}, size, size});
+    doc_.materials.push_back({name, {1, 1, 1, 1}, 0.1, 0.1, 0.0, name, {1, 1}});
+  };
+  for (int k = 0; k < kPlaneTextureSlots; ++k) add("texture_slot_plane" + std::to_string(k), "2d", kPlaneTextureSize);
+  for (int k = 0; k < kCubeTextureSlots; ++k) add("texture_slot_cube" + std::to_string(k), "cube", kCubeTextureSize);
 }
 
 void SceneBuilder::AddCameras() {
@@ -283,6 +305,15 @@ std::unique_ptr<Scene> SceneBuilder::Build() const {
   for (const std::string& g : graspables_) {
     scene->grasp_welds_[id_of(mjOBJ_BODY, g)] = id_of(mjOBJ_EQUALITY, "grasp_" + g);
   }
+  for (int k = 0; k < kPlaneTextureSlots; ++k) {
+    const std::string name = "texture_slot_plane" + std::to_string(k);
+    scene->plane_slots_.push_back({id_of(mjOBJ_TEXTURE, name), id_of(mjOBJ_MATERIAL, name)});
+  }
+  for (int k = 0; k < kCubeTextureSlots; ++k) {
+    const std::string name = "texture_slot_cube" + std::to_string(k);
+    scene->cube_slots_.push_back({id_of(mjOBJ_TEXTURE, name), id_of(mjOBJ_MATERIAL, name)});
+  }
+  scene->texture_revisions_.assign(static_cast<size_t>(m->ntex), 0);
   scene->SnapshotCompiled();
   return scene;
 }

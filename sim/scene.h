@@ -82,6 +82,21 @@ struct RobotIndex {
 
 class Scene;
 
+// Textures a perturbation can show on any geom. Every scene compiles these slots, blank; an
+// episode writes an image into a slot's texture (Scene::SetTextureImage) and shows it on geoms
+// through the slot's material (Scene::SetGeomMaterial). A plane slot's image is projected along
+// the geom's local z and repeats texrepeat times per metre (MuJoCo's 2D mapping on primitives,
+// like CoppeliaSim's plane mapping); a cube slot shows the image on every face of the geom.
+enum class TextureMapping { kPlane, kCube };
+struct TextureSlot {
+  int texture = -1;
+  int material = -1;
+};
+inline constexpr int kPlaneTextureSlots = 20;
+inline constexpr int kCubeTextureSlots = 8;
+inline constexpr int kPlaneTextureSize = 128;  // pixels per side
+inline constexpr int kCubeTextureSize = 64;    // pixels per side of each face
+
 class SceneBuilder {
  public:
   explicit SceneBuilder(SceneOptions options = {});
@@ -102,6 +117,7 @@ class SceneBuilder {
 
  private:
   void AddRoom();
+  void AddTextureSlots();
   void AddCameras();
 
   SceneOptions options_;
@@ -136,6 +152,9 @@ class Scene {
   int GeomId(const std::string& name) const;      // throws on unknown names
   int LightId(const std::string& name) const;     // throws on unknown names
   int MaterialId(const std::string& name) const;  // throws on unknown names
+  const std::vector<TextureSlot>& texture_slots(TextureMapping mapping) const {
+    return mapping == TextureMapping::kPlane ? plane_slots_ : cube_slots_;
+  }
 
   // Per-episode edits of the compiled model: the one way anything changes the scene after it was
   // compiled. Tasks place static bodies and recolour; perturbation factors change colours,
@@ -153,6 +172,13 @@ class Scene {
   // The material a geom shows (its texture and colour); -1 shows the geom's own rgba.
   void SetGeomMaterial(int geom, int material);
   void SetMaterialRgba(int material, const Rgba& rgba);
+  // How often a material's 2D texture repeats (per metre on primitives).
+  void SetMaterialTexRepeat(int material, double u, double v);
+  // A texture's image: `rgb` is size x size RGB bytes, the texture's side (a cube texture shows it
+  // on all six faces). Renderers upload it before their next render (texture_revision()). Not
+  // undone by RestoreCompiled(): slot textures show only on geoms whose material an episode set.
+  void SetTextureImage(int texture, const std::vector<uint8_t>& rgb, int size);
+  uint64_t texture_revision(int texture) const { return texture_revisions_.at(static_cast<size_t>(texture)); }
   // MuJoCo sizes (half extents; radius, half length) of a primitive geom; the bounding radius
   // follows. Mass and inertia do not: SetBodyMass is a separate edit. Mesh and plane geoms throw.
   void SetGeomSize(int geom, const Vec3& size);
@@ -190,6 +216,8 @@ class Scene {
   std::map<int, int> grasp_welds_;  // body id -> weld equality id
   std::shared_ptr<const Compiled> compiled_;
   uint64_t revision_ = 0;
+  std::vector<TextureSlot> plane_slots_, cube_slots_;
+  std::vector<uint64_t> texture_revisions_;  // per texture
 };
 
 }  // namespace mjbench::sim

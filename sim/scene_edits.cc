@@ -15,7 +15,7 @@ struct Scene::Compiled {
   std::vector<mjtNum> body_pos, body_quat, body_mass, body_subtreemass, body_inertia, body_invweight0;
   std::vector<mjtNum> dof_invweight0;
   std::vector<mjtNum> geom_size, geom_rbound, geom_friction;
-  std::vector<float> geom_rgba, mat_rgba, light_diffuse, light_specular;
+  std::vector<float> geom_rgba, mat_rgba, mat_texrepeat, light_diffuse, light_specular;
   std::vector<int> geom_matid, geom_priority;
   std::vector<mjtNum> cam_pos, cam_quat, cam_pos0, cam_poscom0, cam_mat0;
   std::vector<mjtByte> eq_active;
@@ -70,6 +70,7 @@ void Scene::SnapshotCompiled() {
   c->geom_matid = Copy(m->geom_matid, m->ngeom);
   c->geom_priority = Copy(m->geom_priority, m->ngeom);
   c->mat_rgba = Copy(m->mat_rgba, 4 * m->nmat);
+  c->mat_texrepeat = Copy(m->mat_texrepeat, 2 * m->nmat);
   c->light_diffuse = Copy(m->light_diffuse, 3 * m->nlight);
   c->light_specular = Copy(m->light_specular, 3 * m->nlight);
   c->cam_pos = Copy(m->cam_pos, 3 * m->ncam);
@@ -99,6 +100,7 @@ void Scene::RestoreCompiled() {
   Put(c.geom_matid, m->geom_matid);
   Put(c.geom_priority, m->geom_priority);
   Put(c.mat_rgba, m->mat_rgba);
+  Put(c.mat_texrepeat, m->mat_texrepeat);
   Put(c.light_diffuse, m->light_diffuse);
   Put(c.light_specular, m->light_specular);
   Put(c.cam_pos, m->cam_pos);
@@ -164,6 +166,34 @@ void Scene::SetGeomMaterial(int geom, int material) {
 void Scene::SetMaterialRgba(int material, const Rgba& rgba) {
   CheckId("material", material, model_->nmat);
   for (int k = 0; k < 4; ++k) model_->mat_rgba[4 * material + k] = static_cast<float>(rgba[k]);
+}
+
+void Scene::SetMaterialTexRepeat(int material, double u, double v) {
+  CheckId("material", material, model_->nmat);
+  if (!(u > 0) || !(v > 0) || !std::isfinite(u) || !std::isfinite(v)) {
+    throw std::invalid_argument("texture repeats must be positive and finite");
+  }
+  model_->mat_texrepeat[2 * material] = static_cast<float>(u);
+  model_->mat_texrepeat[2 * material + 1] = static_cast<float>(v);
+}
+
+void Scene::SetTextureImage(int texture, const std::vector<uint8_t>& rgb, int size) {
+  CheckId("texture", texture, model_->ntex);
+  const int width = model_->tex_width[texture], height = model_->tex_height[texture];
+  const int faces = model_->tex_type[texture] == mjTEXTURE_2D ? 1 : 6;
+  if (width != size || height != faces * size) {
+    throw std::invalid_argument("texture " + std::to_string(texture) + " is " + std::to_string(width) + "x" +
+                                std::to_string(height / faces) + " per face; an image of " + std::to_string(size) +
+                                "x" + std::to_string(size) + " cannot go into it");
+  }
+  const size_t face = static_cast<size_t>(size) * size * 3;
+  if (rgb.size() != face) {
+    throw std::invalid_argument("a " + std::to_string(size) + "x" + std::to_string(size) + " RGB image has " +
+                                std::to_string(face) + " bytes, not " + std::to_string(rgb.size()));
+  }
+  mjtByte* to = model_->tex_rgb + model_->tex_adr[texture];
+  for (int f = 0; f < faces; ++f) std::copy(rgb.begin(), rgb.end(), to + f * face);
+  ++texture_revisions_.at(static_cast<size_t>(texture));
 }
 
 void Scene::SetGeomSize(int geom, const Vec3& size) {

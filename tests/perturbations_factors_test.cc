@@ -12,6 +12,7 @@
 
 #include "perturbations/factor.h"
 #include "perturbations/task_factors.h"
+#include "perturbations/textures.h"
 #include "sim/renderer.h"
 #include "tasks/colors.h"
 #include "tasks/registry.h"
@@ -26,7 +27,7 @@ uint64_t Seed(const std::string& task, int k = 2) { return tasks::EpisodeSeed(ta
 
 // The model fields the factors may edit, and the state: equal snapshots mean equal episodes.
 struct Snapshot {
-  std::vector<float> geom_rgba, light_diffuse, light_specular;
+  std::vector<float> geom_rgba, light_diffuse, light_specular, mat_texrepeat;
   std::vector<double> geom_friction, body_mass, body_inertia, cam_pos, cam_quat, qpos;
   std::vector<int> geom_priority, geom_matid;
   bool operator==(const Snapshot&) const = default;
@@ -43,6 +44,7 @@ Snapshot Take(tasks::TaskWorld& world) {
   s.geom_rgba = Array(m->geom_rgba, 4 * m->ngeom);
   s.light_diffuse = Array(m->light_diffuse, 3 * m->nlight);
   s.light_specular = Array(m->light_specular, 3 * m->nlight);
+  s.mat_texrepeat = Array(m->mat_texrepeat, 2 * m->nmat);
   s.geom_friction = Array(m->geom_friction, 3 * m->ngeom);
   s.body_mass = Array(m->body_mass, m->nbody);
   s.body_inertia = Array(m->body_inertia, 3 * m->nbody);
@@ -223,7 +225,8 @@ TEST(ObjectPhysicsTest, FrictionAndMassOfTheCubeOnlyWithinColosseumsRanges) {
   }
 }
 
-const std::vector<std::string> kImplemented = {"MO_Color",    "RO_Color",        "Light_Color", "Table_Color",
+const std::vector<std::string> kImplemented = {"MO_Color",    "RO_Color",        "MO_Texture",    "RO_Texture",
+                                               "Light_Color", "Table_Color",     "Table_Texture", "Background_Texture",
                                                "Camera_Pose", "Object_Friction", "Object_Mass"};
 
 TEST(FactorDeterminismTest, SameSeedSamePerturbedEpisodeAndAFreshOneAfterIt) {
@@ -244,6 +247,73 @@ TEST(FactorDeterminismTest, SameSeedSamePerturbedEpisodeAndAFreshOneAfterIt) {
   all.world.Reset(kVariation, Seed("reach_and_drag"));
   EXPECT_TRUE(Take(all.world) == fresh_state);
   EXPECT_TRUE(all.world.episode().applied.empty());
+  const sim::CameraFrame after = Front(all.world), before = Front(fresh.world);
+  EXPECT_EQ(after.rgb, before.rgb);
+}
+
+TEST(TextureSetTest, TwoHundredFortyDistinctDeterministicImages) {
+  std::set<uint64_t> images;  // FNV-1a of each image
+  for (int i = 0; i < kTextureCount; ++i) {
+    const std::vector<uint8_t>& image = TextureImage(i, 32);
+    ASSERT_EQ(image.size(), 32u * 32u * 3u);
+    uint64_t hash = 14695981039346656037ull;
+    for (uint8_t b : image) hash = (hash ^ b) * 1099511628211ull;
+    images.insert(hash);
+    EXPECT_EQ(TextureImage(i, 32), image);
+    // Not a flat colour: some pixel differs from the first one.
+    EXPECT_NE(std::count(image.begin(), image.end(), image[0]), static_cast<long>(image.size())) << TextureName(i);
+  }
+  EXPECT_EQ(images.size(), static_cast<size_t>(kTextureCount));
+  EXPECT_THROW(TextureImage(kTextureCount, 32), std::out_of_range);
+  EXPECT_EQ(TextureName(3), "wood 0 (palette 0)");
+}
+
+TEST(TextureFactorTest, EachTextureShowsOnItsTargetsOnly) {
+  Perturbed fresh("reach_and_drag");
+  const sim::CameraFrame plain = Front(fresh.world);
+  struct Case {
+    std::string factor;
+    std::vector<std::string> bodies;
+  };
+  for (const Case& c : {Case{"MO_Texture", {"stick"}}, Case{"RO_Texture", {"cube"}}, Case{"Table_Texture", {"table"}},
+                        Case{"Background_Texture", {"room"}}}) {
+    Perturbed textured("reach_and_drag", {c.factor});
+    const PixelChange change = Compare(plain, Front(textured.world), Bodies(textured.world, c.bodies));
+    ASSERT_GT(change.inside, 20) << c.factor;
+    EXPECT_GT(change.inside_changed, change.inside / 3) << c.factor;
+    EXPECT_EQ(change.outside_changed, 0) << c.factor;
+    const auto& applied = textured.world.episode().applied.at(c.factor);
+    ASSERT_EQ(applied.size(), 1u) << c.factor;
+    const double index = applied.begin()->second.at(0);
+    EXPECT_GE(index, 0) << c.factor;
+    EXPECT_LT(index, kTextureCount) << c.factor;
+  }
+  // Both object textures at once use slots of their own.
+  Perturbed both("reach_and_drag", {"MO_Texture", "RO_Texture"});
+  const mjModel* m = both.world.scene().model();
+  const int stick = m->geom_matid[both.world.scene().GeomId("stick_geom")];
+  const int cube = m->geom_matid[both.world.scene().GeomId("cube_geom")];
+  EXPECT_GE(stick, 0);
+  EXPECT_GE(cube, 0);
+  EXPECT_NE(stick, cube);
+}
+
+// A renderer that lives across episodes shows each episode's textures: what it renders equals
+// what a renderer made for that episode renders.
+TEST(TextureFactorTest, ALongLivedRendererUploadsEachEpisodesTextures) {
+  tasks::TaskWorld world(tasks::MakeTask("reach_and_drag"));
+  world.set_modifiers(MakeModifiers({"Table_Texture", "MO_Texture"}, world.task()));
+  sim::RenderOptions ro;
+  ro.cameras = {"front"};
+  ro.depth = ro.point_cloud = false;
+  sim::Renderer kept(world.scene(), ro);
+  world.Reset(kVariation, Seed("reach_and_drag", 1));
+  const std::vector<uint8_t> first = kept.RenderCamera(world.sim().data(), "front").rgb;
+  world.Reset(kVariation, Seed("reach_and_drag", 2));
+  const std::vector<uint8_t> second = kept.RenderCamera(world.sim().data(), "front").rgb;
+  EXPECT_NE(first, second);
+  sim::Renderer made(world.scene(), ro);
+  EXPECT_EQ(made.RenderCamera(world.sim().data(), "front").rgb, second);
 }
 
 TEST(FactorDeterminismTest, EnablingOneFactorNeverChangesAnothersDraws) {

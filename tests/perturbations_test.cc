@@ -61,8 +61,8 @@ std::vector<double> State(tasks::TaskWorld& world) {
 
 TEST(FactorRegistryTest, UnimplementedFactorsAreRefusedByName) {
   const auto task = tasks::MakeTask("close_jar");
-  const std::string e = ErrorOf([&] { MakeModifiers({"MO_Texture"}, *task); });
-  EXPECT_NE(e.find("MO_Texture"), std::string::npos) << e;
+  const std::string e = ErrorOf([&] { MakeModifiers({"MO_Size"}, *task); });
+  EXPECT_NE(e.find("MO_Size"), std::string::npos) << e;
   EXPECT_NE(e.find("not implemented"), std::string::npos) << e;
   EXPECT_NE(e.find("Light_Color"), std::string::npos) << e;  // among the implemented ones
   EXPECT_TRUE(MakeModifiers({}, *task).empty());
