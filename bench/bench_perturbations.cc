@@ -34,8 +34,9 @@ struct Costs {
 };
 
 Costs Measure(const std::string& task, const std::vector<std::string>& factors, int repeats) {
-  tasks::TaskWorld world(tasks::MakeTask(task));
-  world.set_modifiers(perturbations::MakeModifiers(factors, world.task()));
+  tasks::TaskWorldOptions options;
+  options.modifiers = perturbations::MakeModifiers(factors, *tasks::MakeTask(task));
+  tasks::TaskWorld world(tasks::MakeTask(task), options);
   sim::Renderer renderer(world.scene());
   Costs c;
   for (int k = 0; k < repeats; ++k) {

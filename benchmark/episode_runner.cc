@@ -175,6 +175,7 @@ struct EpisodeRunner::World {
   std::unique_ptr<sim::Renderer> observer;  // the protocol's cameras (null if the policy takes no images)
   std::unique_ptr<sim::Renderer> video;     // front RGB for GIFs (null without --video)
   std::vector<std::string> perturbations;   // the factors the world's modifiers apply
+  bool scene_additions = false;             // built with factors that add bodies (distractors)
 };
 
 EpisodeRunner::EpisodeRunner(RunnerOptions options) : options_(std::move(options)) {
@@ -187,15 +188,25 @@ EpisodeRunner::EpisodeRunner(RunnerOptions options) : options_(std::move(options
 
 EpisodeRunner::~EpisodeRunner() = default;
 
-EpisodeRunner::World& EpisodeRunner::WorldFor(const std::string& task) {
-  if (world_ && world_->task == task) return *world_;
+EpisodeRunner::World& EpisodeRunner::WorldFor(const EpisodeSpec& spec) {
+  const std::string& task = spec.task;
+  // A world built for factors that add bodies to the scene serves only such factors: every
+  // episode runs in the world its own factors call for, whatever ran before.
+  const bool additions = perturbations::AddsToScene(spec.perturbations, *tasks::MakeTask(task));
+  if (world_ && world_->task == task && world_->scene_additions == additions) return *world_;
   world_.reset();  // one GL context and scene at a time
   auto w = std::make_unique<World>();
   w->task = task;
+  w->scene_additions = additions;
   try {
     tasks::TaskWorldOptions wo;
     wo.scene.image_width = wo.scene.image_height = options_.image_size;
-    w->world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(task), wo);
+    std::unique_ptr<tasks::Task> definition = tasks::MakeTask(task);
+    if (additions) {
+      wo.modifiers = perturbations::MakeModifiers(spec.perturbations, *definition);
+      w->perturbations = spec.perturbations;
+    }
+    w->world = std::make_unique<tasks::TaskWorld>(std::move(definition), wo);
     const bool images = policy_ ? policy_->uses_images() : true;
     if (images) {
       sim::RenderOptions ro;
@@ -464,7 +475,7 @@ struct EpisodeRunner::Episode {
 EpisodeRecord EpisodeRunner::Run(const EpisodeSpec& spec) {
   EpisodeRecord r = PlannedRecord(options_, spec);
   PolicyFor(spec.seed_index, r);
-  World& w = WorldFor(spec.task);
+  World& w = WorldFor(spec);
   const Clock::time_point start = Clock::now();  // the episode's wall time leaves out compiling the scene
   const int n_var = w.world->task().variation_count();
   DrawVariation(r, n_var);

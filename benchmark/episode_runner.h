@@ -81,7 +81,7 @@ class EpisodeRunner {
   struct World;
   class CallThread;
   struct Episode;  // the state of the episode being run, and its steps
-  World& WorldFor(const std::string& task);
+  World& WorldFor(const EpisodeSpec& spec);
   void PolicyFor(int seed_index, EpisodeRecord& record);
 
   RunnerOptions options_;

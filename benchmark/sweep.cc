@@ -23,6 +23,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "perturbations/factor.h"
+#include "perturbations/factors.h"
 #include "results/output_file.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
@@ -183,7 +185,9 @@ std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int e
   std::vector<EpisodeSpec> plan;
   size_t position = 0;
   for (const std::string& task : protocol.tasks) {
+    const std::unique_ptr<tasks::Task> definition = tasks::MakeTask(task);
     for (const Setting& setting : protocol.settings) {
+      if (!perturbations::FactorsApply(setting.perturbations, *definition)) continue;
       for (int s = 0; s < seeds; ++s) {
         for (int k = 0; k < episodes; ++k, ++position) {
           if (static_cast<int>(position % static_cast<size_t>(shard_count)) != shard_index) continue;
@@ -212,8 +216,33 @@ namespace {
 
 // Checks the sweep's options and completes the runner's from the protocol. Unknown policies and
 // options, and missing checkpoints, fail here, before any fork.
-void PrepareOptions(SweepOptions& o) {
+void PrepareOptions(SweepOptions& o, SweepSummary& summary) {
+  if (o.registered_only) {
+    summary.skipped_tasks = UnregisteredTasks(o.protocol);
+    std::erase_if(o.protocol.tasks, [](const std::string& t) { return !tasks::HasTask(t); });
+    if (o.protocol.tasks.empty()) {
+      throw std::invalid_argument("protocol " + o.protocol.name + " names no registered task (registered: " +
+                                  perturbations::JoinNames(tasks::TaskNames()) + ")");
+    }
+  }
   RequireRegisteredTasks(o.protocol);
+  // Every factor a setting applies must exist before the first episode: a sweep never records a
+  // perturbed setting unperturbed, nor stops half-way on it.
+  for (const std::string& task : o.protocol.tasks) {
+    const std::unique_ptr<tasks::Task> definition = tasks::MakeTask(task);
+    for (const Setting& setting : o.protocol.settings) {
+      if (!perturbations::FactorsApply(setting.perturbations, *definition)) {
+        summary.skipped_settings.push_back(task + ": " + setting.name);
+        continue;
+      }
+      try {
+        perturbations::MakeModifiers(setting.perturbations, *definition);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("protocol " + o.protocol.name + ", setting " + setting.name + " on " + task + ": " +
+                                    e.what());
+      }
+    }
+  }
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
     throw std::invalid_argument("shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) +
                                 " is invalid");
@@ -612,8 +641,8 @@ void RunOnWorkers(const SweepOptions& o, PendingEpisodes& pending, RecordWriter&
 
 SweepSummary RunSweep(SweepOptions o) {
   const Clock::time_point start = Clock::now();
-  PrepareOptions(o);
   SweepSummary summary;
+  PrepareOptions(o, summary);
   const std::string& dir = o.runner.out_dir;
   std::filesystem::create_directories(dir);
   const std::string records_file = dir + "/" + RecordsFileName(o.shard_index, o.shard_count);

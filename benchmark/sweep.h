@@ -35,6 +35,9 @@ struct SweepOptions {
   int shard_index = 0;
   int shard_count = 1;
   bool progress = true;  // progress lines on stderr
+  // Run the protocol's registered tasks and skip the others (listed in the summary) instead of
+  // refusing the protocol.
+  bool registered_only = false;
 };
 
 struct SweepSummary {
@@ -47,9 +50,14 @@ struct SweepSummary {
   std::map<std::string, int> failures;  // FailureName -> episodes, of those run
   double wall_s = 0;
   std::vector<std::string> warnings;  // about the records read
+  // What the plan leaves out: unregistered tasks (registered_only), and settings whose
+  // perturbation factors do not apply to a task ("open_drawer: ro_color").
+  std::vector<std::string> skipped_tasks, skipped_settings;
 };
 
-// The episodes of a protocol in plan order (task, setting, seed index, episode), sharded.
+// The episodes of a protocol in plan order (task, setting, seed index, episode), sharded. A
+// setting whose perturbation factors do not apply to a task (perturbations::FactorsApply) has no
+// episodes of that task.
 std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int episodes, uint64_t base_seed,
                                       int shard_index = 0, int shard_count = 1);
 // The key the record of an episode will have: RecordKey(PlannedRecord(runner, spec)).

@@ -71,8 +71,9 @@ void RunRender(const RenderArgs& args) {
   } else {
     tasks::TaskWorldOptions world_options;
     world_options.scene = options;
-    world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(args.task), world_options);
-    world->set_modifiers(perturbations::MakeModifiers(factors, world->task()));
+    std::unique_ptr<tasks::Task> task = tasks::MakeTask(args.task);
+    world_options.modifiers = perturbations::MakeModifiers(factors, *task);
+    world = std::make_unique<tasks::TaskWorld>(std::move(task), world_options);
     world->Reset(args.variation, args.seed);
     std::printf("%s, variation %d, seed %llu: \"%s\"\n", args.task.c_str(), args.variation,
                 static_cast<unsigned long long>(args.seed), world->Instructions().at(0).c_str());

@@ -21,6 +21,7 @@ struct SweepArgs {
   int episodes = 0;
   int workers = 1;
   std::string shard = "0/1";
+  bool registered_only = false;
 };
 
 void RunSweepCommand(const SweepArgs& args) {
@@ -30,15 +31,20 @@ void RunSweepCommand(const SweepArgs& args) {
   o.seeds = args.seeds;
   o.episodes = args.episodes;
   o.workers = args.workers;
+  o.registered_only = args.registered_only;
   FillRunnerOptions(args.run, o.runner);
   const benchmark::SweepSummary s = benchmark::RunSweep(o);
   std::printf("%s with %s (shard %s): %d episodes planned, %d already recorded, %d run, %d successes, %.1f s\n",
               o.protocol.name.c_str(), args.run.policy.c_str(), args.shard.c_str(), s.planned, s.already_done, s.run,
               s.successes, s.wall_s);
   for (const auto& [reason, count] : s.failures) std::printf("  %-18s %d\n", reason.c_str(), count);
-  bool perturbed = false;
-  for (const auto& setting : o.protocol.settings) perturbed |= !setting.perturbations.empty();
-  if (perturbed) std::printf("perturbation settings are recorded but not applied to the scene (not implemented yet)\n");
+  if (!s.skipped_tasks.empty()) {
+    std::printf("not registered, skipped (--registered-only): %s\n", Join(s.skipped_tasks).c_str());
+  }
+  if (!s.skipped_settings.empty()) {
+    std::printf("settings whose factors do not apply to the task, not run (COLOSSEUM does not run them either): %s\n",
+                Join(s.skipped_settings).c_str());
+  }
   std::printf("records in %s/ (tables: mjbench tables %s)\n", args.run.out.c_str(), args.run.out.c_str());
 }
 
@@ -58,9 +64,11 @@ void AddSweepCommand(CLI::App& app) {
       ->check(IntegerAtLeast(1));
   cmd->add_option("--workers", args->workers, "Worker processes")->check(CLI::Range(1, 256));
   cmd->add_option("--shard", args->shard, "Run shard I of N (I/N); shards write separate files that merge");
+  cmd->add_flag("--registered-only", args->registered_only,
+                "Run the protocol's registered tasks and list the others as skipped, instead of refusing the protocol");
   cmd->footer(
       "Test episodes are the same scenes for every method and seed index: seed = EpisodeSeed(task, test, k). "
-      "COLOSSEUM perturbation settings are recorded in the records but not applied to the scene yet.");
+      "A perturbation setting runs on the tasks its factors apply to (mjbench tasks show T lists them).");
   cmd->callback([args] { RunSweepCommand(*args); });
 }
 

@@ -108,8 +108,9 @@ void CheckTask(const CheckArgs& args) {
                                 " has variations 0.." + std::to_string(n_var - 1));
   }
   const std::vector<std::string> factors = perturbations::ParseFactors(args.perturb);
-  tasks::TaskWorld world(std::move(task));
-  world.set_modifiers(perturbations::MakeModifiers(factors, world.task()));
+  tasks::TaskWorldOptions options;
+  options.modifiers = perturbations::MakeModifiers(factors, *task);
+  tasks::TaskWorld world(std::move(task), options);
   int successes = 0;
   std::map<std::string, int> failures;
   for (int k = 0; k < args.episodes; ++k) {

@@ -36,6 +36,25 @@ std::vector<std::string> ImplementedFactors() {
   return out;
 }
 
+bool AddsToScene(const std::vector<std::string>& factors, const tasks::Task& task) {
+  const std::vector<std::string> applicable = ApplicableFactors(FactorsOf(task));
+  const bool distractors = std::find(applicable.begin(), applicable.end(), "Distractor") != applicable.end();
+  for (const std::string& f : factors) {
+    if (f == "Distractor" || (f == "All" && distractors)) return true;
+  }
+  return false;
+}
+
+bool FactorsApply(const std::vector<std::string>& factors, const tasks::Task& task) {
+  const std::vector<std::string> applicable = ApplicableFactors(FactorsOf(task));
+  for (const std::string& f : factors) {
+    const bool applies =
+        f == "All" ? !applicable.empty() : std::find(applicable.begin(), applicable.end(), f) != applicable.end();
+    if (!applies) return false;
+  }
+  return true;
+}
+
 std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std::vector<std::string>& factors,
                                                                        const tasks::Task& task) {
   if (factors.empty()) return {};

@@ -47,6 +47,15 @@ std::vector<std::string> ImplementedFactors();
 // for a factor that does not apply to the task (it has no such objects: COLOSSEUM does not run
 // that setting for it either), naming those that do, and for factors not implemented yet, so
 // that a perturbed evaluation never silently runs unperturbed.
+// Whether the factors add bodies to the scene (Distractor, also inside All): a TaskWorld for them
+// must be built with them (TaskWorldOptions::modifiers), and a world built so differs from one
+// built without them, so unperturbed episodes never run in it.
+bool AddsToScene(const std::vector<std::string>& factors, const tasks::Task& task);
+
+// Whether every factor of a list applies to the task ("All" does when any factor does): a sweep
+// skips the settings that do not, as COLOSSEUM does not run them for that task.
+bool FactorsApply(const std::vector<std::string>& factors, const tasks::Task& task);
+
 std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std::vector<std::string>& factors,
                                                                        const tasks::Task& task);
 

@@ -12,7 +12,9 @@
 
 namespace mjbench::perturbations {
 
-std::map<std::string, FactorFactory> TextureFactors();  // texture_factors.cc
+std::map<std::string, FactorFactory> TextureFactors();     // texture_factors.cc
+std::map<std::string, FactorFactory> DistractorFactors();  // distractor_factor.cc
+std::map<std::string, FactorFactory> SizeFactors();        // size_factor.cc
 
 namespace {
 
@@ -179,6 +181,8 @@ FactorFactory Colour(const std::string& name, ObjectTargets TaskFactors::*target
 
 std::map<std::string, FactorFactory> BuiltinFactors() {
   std::map<std::string, FactorFactory> factors = TextureFactors();
+  factors.merge(DistractorFactors());
+  factors.merge(SizeFactors());
   factors.merge(std::map<std::string, FactorFactory>{
       {"MO_Color", Colour("MO_Color", &TaskFactors::mo_color)},
       {"RO_Color", Colour("RO_Color", &TaskFactors::ro_color)},

@@ -23,6 +23,10 @@ void ScratchData::SyncEdits(const mjModel* source) {
   mju_copy(model_->body_quat, source->body_quat, 4 * source->nbody);
   mju_copy(model_->geom_size, source->geom_size, 3 * source->ngeom);
   mju_copy(model_->geom_rbound, source->geom_rbound, source->ngeom);
+  mju_copy(model_->geom_pos, source->geom_pos, 3 * source->ngeom);
+  mju_copy(model_->geom_quat, source->geom_quat, 4 * source->ngeom);
+  mju_copy(model_->jnt_pos, source->jnt_pos, 3 * source->njnt);
+  std::copy(source->geom_sameframe, source->geom_sameframe + source->ngeom, model_->geom_sameframe);
 }
 
 ScratchData::~ScratchData() {

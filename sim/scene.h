@@ -182,12 +182,23 @@ class Scene {
   // MuJoCo sizes (half extents; radius, half length) of a primitive geom; the bounding radius
   // follows. Mass and inertia do not: SetBodyMass is a separate edit. Mesh and plane geoms throw.
   void SetGeomSize(int geom, const Vec3& size);
+  // Pose of a geom in its body's frame.
+  void SetGeomLocalPose(int geom, const Vec3& position, const Quat& orientation);
   void SetGeomFriction(int geom, const Vec3& friction);  // sliding, torsional, rolling
   // MuJoCo combines two geoms' friction by taking the larger, unless one has the higher priority:
   // then its own friction (and solver parameters) alone define their contacts.
   void SetGeomPriority(int geom, int priority);
   // Mass of a body (> 0); its inertia scales by the same factor.
   void SetBodyMass(int body, double mass);
+  // Scales a body and everything under it by `factor` about the body's frame (COLOSSEUM's object
+  // size): its geoms' sizes and positions, its sites, joint anchors and slide-joint ranges, its
+  // children's frames, and its mass (factor^3) and inertia (factor^5). Mesh geoms cannot be
+  // scaled (they throw). BodyScale() reads back the product of the scales on a body's chain.
+  void ScaleBody(int body, double factor);
+  double BodyScale(int body) const { return body_scale_.at(static_cast<size_t>(body)); }
+  // Mass, centre of mass (body frame) and principal inertias (along the body's axes) at once: a
+  // body whose geoms were reshaped.
+  void SetBodyInertial(int body, double mass, const Vec3& centre, const Vec3& inertia);
   void SetLightDiffuse(int light, const std::array<double, 3>& rgb);
   void SetLightSpecular(int light, const std::array<double, 3>& rgb);
   // Pose of a camera relative to its body (the world for RLBench's fixed cameras).
@@ -218,6 +229,7 @@ class Scene {
   uint64_t revision_ = 0;
   std::vector<TextureSlot> plane_slots_, cube_slots_;
   std::vector<uint64_t> texture_revisions_;  // per texture
+  std::vector<double> body_scale_;           // per body, 1 as compiled
 };
 
 }  // namespace mjbench::sim

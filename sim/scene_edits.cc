@@ -12,11 +12,13 @@
 namespace mjbench::sim {
 
 struct Scene::Compiled {
-  std::vector<mjtNum> body_pos, body_quat, body_mass, body_subtreemass, body_inertia, body_invweight0;
-  std::vector<mjtNum> dof_invweight0;
-  std::vector<mjtNum> geom_size, geom_rbound, geom_friction;
+  std::vector<mjtNum> body_pos, body_quat, body_mass, body_subtreemass, body_inertia, body_invweight0, body_ipos,
+      body_iquat;
+  std::vector<mjtNum> dof_invweight0, jnt_pos, jnt_range, site_pos;
+  std::vector<mjtNum> geom_size, geom_rbound, geom_friction, geom_pos, geom_quat;
   std::vector<float> geom_rgba, mat_rgba, mat_texrepeat, light_diffuse, light_specular;
   std::vector<int> geom_matid, geom_priority;
+  std::vector<mjtByte> geom_sameframe, body_sameframe;
   std::vector<mjtNum> cam_pos, cam_quat, cam_pos0, cam_poscom0, cam_mat0;
   std::vector<mjtByte> eq_active;
   std::vector<mjtNum> eq_data;
@@ -62,13 +64,22 @@ void Scene::SnapshotCompiled() {
   c->body_subtreemass = Copy(m->body_subtreemass, m->nbody);
   c->body_inertia = Copy(m->body_inertia, 3 * m->nbody);
   c->body_invweight0 = Copy(m->body_invweight0, 2 * m->nbody);
+  c->body_ipos = Copy(m->body_ipos, 3 * m->nbody);
+  c->body_iquat = Copy(m->body_iquat, 4 * m->nbody);
   c->dof_invweight0 = Copy(m->dof_invweight0, m->nv);
+  c->jnt_pos = Copy(m->jnt_pos, 3 * m->njnt);
+  c->jnt_range = Copy(m->jnt_range, 2 * m->njnt);
+  c->site_pos = Copy(m->site_pos, 3 * m->nsite);
   c->geom_size = Copy(m->geom_size, 3 * m->ngeom);
   c->geom_rbound = Copy(m->geom_rbound, m->ngeom);
   c->geom_friction = Copy(m->geom_friction, 3 * m->ngeom);
+  c->geom_pos = Copy(m->geom_pos, 3 * m->ngeom);
+  c->geom_quat = Copy(m->geom_quat, 4 * m->ngeom);
   c->geom_rgba = Copy(m->geom_rgba, 4 * m->ngeom);
   c->geom_matid = Copy(m->geom_matid, m->ngeom);
   c->geom_priority = Copy(m->geom_priority, m->ngeom);
+  c->geom_sameframe = Copy(m->geom_sameframe, m->ngeom);
+  c->body_sameframe = Copy(m->body_sameframe, m->nbody);
   c->mat_rgba = Copy(m->mat_rgba, 4 * m->nmat);
   c->mat_texrepeat = Copy(m->mat_texrepeat, 2 * m->nmat);
   c->light_diffuse = Copy(m->light_diffuse, 3 * m->nlight);
@@ -81,6 +92,7 @@ void Scene::SnapshotCompiled() {
   c->eq_active = Copy(m->eq_active, m->neq);
   c->eq_data = Copy(m->eq_data, mjNEQDATA * m->neq);
   compiled_ = std::move(c);
+  body_scale_.assign(static_cast<size_t>(m->nbody), 1.0);
 }
 
 void Scene::RestoreCompiled() {
@@ -92,13 +104,23 @@ void Scene::RestoreCompiled() {
   Put(c.body_subtreemass, m->body_subtreemass);
   Put(c.body_inertia, m->body_inertia);
   Put(c.body_invweight0, m->body_invweight0);
+  Put(c.body_ipos, m->body_ipos);
+  Put(c.body_iquat, m->body_iquat);
   Put(c.dof_invweight0, m->dof_invweight0);
+  Put(c.jnt_pos, m->jnt_pos);
+  Put(c.jnt_range, m->jnt_range);
+  Put(c.site_pos, m->site_pos);
+  body_scale_.assign(static_cast<size_t>(m->nbody), 1.0);
   Put(c.geom_size, m->geom_size);
   Put(c.geom_rbound, m->geom_rbound);
   Put(c.geom_friction, m->geom_friction);
+  Put(c.geom_pos, m->geom_pos);
+  Put(c.geom_quat, m->geom_quat);
   Put(c.geom_rgba, m->geom_rgba);
   Put(c.geom_matid, m->geom_matid);
   Put(c.geom_priority, m->geom_priority);
+  Put(c.geom_sameframe, m->geom_sameframe);
+  Put(c.body_sameframe, m->body_sameframe);
   Put(c.mat_rgba, m->mat_rgba);
   Put(c.mat_texrepeat, m->mat_texrepeat);
   Put(c.light_diffuse, m->light_diffuse);
@@ -227,6 +249,14 @@ void Scene::SetGeomSize(int geom, const Vec3& size) {
   ++revision_;
 }
 
+void Scene::SetGeomLocalPose(int geom, const Vec3& position, const Quat& orientation) {
+  CheckId("geom", geom, model_->ngeom);
+  WritePose(position, orientation, model_->geom_pos + 3 * geom, model_->geom_quat + 4 * geom);
+  // MuJoCo 2.2 skips geom_pos and geom_quat of a geom compiled at its body's (or inertial) frame.
+  model_->geom_sameframe[geom] = 0;
+  ++revision_;
+}
+
 void Scene::SetGeomFriction(int geom, const Vec3& friction) {
   CheckId("geom", geom, model_->ngeom);
   RequireFinite("a friction", friction.data(), 3);
@@ -256,6 +286,91 @@ void Scene::SetBodyMass(int body, double mass) {
     model_->dof_invweight0[d] /= factor;
   }
   for (int b = body; b >= 0; b = b == 0 ? -1 : model_->body_parentid[b]) model_->body_subtreemass[b] += mass - old;
+}
+
+void Scene::SetBodyInertial(int body, double mass, const Vec3& centre, const Vec3& inertia) {
+  CheckId("body", body, model_->nbody);
+  RequireFinite("a centre of mass", centre.data(), 3);
+  RequireFinite("an inertia", inertia.data(), 3);
+  if (!(inertia.minCoeff() > 0)) throw std::invalid_argument("principal inertias must be positive");
+  // A body MuJoCo compiled as simple (its mass matrix diagonal: inertial frame at the body
+  // frame) is solved with that shortcut, which a moved centre of mass would break.
+  if (model_->body_simple[body] != 0) {
+    throw std::invalid_argument("body '" + BodyName(body) +
+                                "' was compiled with its centre of mass at its frame; give it an off-centre "
+                                "inertial at compile time to move its centre of mass later");
+  }
+  SetBodyMass(body, mass);  // the mass, the solver weights and the subtree masses
+  for (int k = 0; k < 3; ++k) {
+    model_->body_ipos[3 * body + k] = centre[k];
+    model_->body_inertia[3 * body + k] = inertia[k];
+  }
+  model_->body_iquat[4 * body] = 1;
+  model_->body_iquat[4 * body + 1] = model_->body_iquat[4 * body + 2] = model_->body_iquat[4 * body + 3] = 0;
+  model_->body_sameframe[body] = 0;
+}
+
+void Scene::ScaleBody(int body, double factor) {
+  CheckId("body", body, model_->nbody);
+  if (body == 0) throw std::invalid_argument("the world body cannot be scaled");
+  if (!(factor > 0) || !std::isfinite(factor)) {
+    throw std::invalid_argument("scale " + std::to_string(factor) + " of body '" + BodyName(body) +
+                                "' must be positive and finite");
+  }
+  mjModel* m = model_;
+  // The body and its descendants (a child's id is larger than its parent's).
+  std::vector<bool> inside(static_cast<size_t>(m->nbody), false);
+  inside[static_cast<size_t>(body)] = true;
+  for (int b = body + 1; b < m->nbody; ++b)
+    inside[static_cast<size_t>(b)] = inside[static_cast<size_t>(m->body_parentid[b])];
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!inside[static_cast<size_t>(m->geom_bodyid[g])]) continue;
+    if (m->geom_type[g] == mjGEOM_MESH || m->geom_type[g] == mjGEOM_PLANE) {
+      throw std::invalid_argument("body '" + BodyName(body) + "' has a mesh or plane geom, which cannot be scaled");
+    }
+  }
+  const double mass_factor = factor * factor * factor, inertia_factor = mass_factor * factor * factor;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (!inside[static_cast<size_t>(m->geom_bodyid[g])]) continue;
+    for (int k = 0; k < 3; ++k) {
+      m->geom_size[3 * g + k] *= factor;
+      m->geom_pos[3 * g + k] *= factor;
+    }
+    m->geom_rbound[g] *= factor;
+  }
+  for (int s = 0; s < m->nsite; ++s) {
+    if (inside[static_cast<size_t>(m->site_bodyid[s])]) {
+      for (int k = 0; k < 3; ++k) m->site_pos[3 * s + k] *= factor;
+    }
+  }
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!inside[static_cast<size_t>(m->jnt_bodyid[j])]) continue;
+    for (int k = 0; k < 3; ++k) m->jnt_pos[3 * j + k] *= factor;
+    if (m->jnt_type[j] == mjJNT_SLIDE) {
+      m->jnt_range[2 * j] *= factor;
+      m->jnt_range[2 * j + 1] *= factor;
+    }
+  }
+  for (int b = body; b < m->nbody; ++b) {
+    if (!inside[static_cast<size_t>(b)]) continue;
+    if (b != body) {
+      for (int k = 0; k < 3; ++k) m->body_pos[3 * b + k] *= factor;
+    }
+    for (int k = 0; k < 3; ++k) {
+      m->body_ipos[3 * b + k] *= factor;
+      m->body_inertia[3 * b + k] *= inertia_factor;
+    }
+    const double old = m->body_mass[b];
+    m->body_mass[b] *= mass_factor;
+    m->body_invweight0[2 * b] /= mass_factor;
+    m->body_invweight0[2 * b + 1] /= inertia_factor;
+    for (int d = m->body_dofadr[b]; d >= 0 && d < m->body_dofadr[b] + m->body_dofnum[b]; ++d) {
+      m->dof_invweight0[d] /= mass_factor;
+    }
+    for (int a = b; a >= 0; a = a == 0 ? -1 : m->body_parentid[a]) m->body_subtreemass[a] += m->body_mass[b] - old;
+    body_scale_[static_cast<size_t>(b)] *= factor;
+  }
+  ++revision_;
 }
 
 void Scene::SetLightDiffuse(int light, const std::array<double, 3>& rgb) {

@@ -1,6 +1,8 @@
 // open_drawer: pull the named drawer (bottom, middle or top) of a three-drawer cabinet open.
 // RLBench's open_drawer: success is the drawer's joint extended by more than 0.15 m; the base
 // turns by at most pi/8 so the handles stay within the Panda's reach.
+#include <algorithm>
+
 #include "tasks/parts/drawer_unit.h"
 #include "tasks/task.h"
 
@@ -31,7 +33,8 @@ class OpenDrawer : public Task {
   ConditionPtr Success(const Episode& e) const override { return JointMoved(drawer::DrawerJoint(e.variation()), 0.15); }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    return drawer::PullOpen(e, e.variation(), 0.18);
+    // 18 cm, or nearly the whole travel of a cabinet scaled down (success needs 15 cm).
+    return drawer::PullOpen(e, e.variation(), std::min(0.18, drawer::Travel(e) - 0.003));
   }
 };
 

@@ -8,7 +8,8 @@
 //
 // The expert grasps the stick near one end, turns it across the way the cube must go, lowers it
 // behind the cube and drags the cube onto the target with the stick's far part, in two
-// straight strokes (a long one sometimes has no straight joint path).
+// straight strokes (a long one sometimes has no straight joint path). Set-up and expert read the
+// stick's and the cube's scale from the scene (COLOSSEUM's size factor scales both).
 #include <algorithm>
 #include <cmath>
 
@@ -23,12 +24,12 @@ namespace {
 const sim::Vec3 kStickHalf(0.15, 0.01, 0.014);  // length along x
 constexpr double kCubeHalf = 0.025;
 constexpr double kSquareHalf = 0.05;
-constexpr double kSquareDistance = 0.2;               // cube to square centre
-constexpr double kGraspFromEnd = 0.04;                // grasp point inside the stick's end
-constexpr double kContactFromGrasp = 0.16;            // where along the stick it meets the cube
-constexpr double kBehind = kCubeHalf + 0.01 + 0.015;  // cube centre to the stick's centre line
-constexpr double kToolHeight = 0.02;                  // tool point above the table when grasping
-constexpr double kLift = 0.004;                       // the held stick clears the table by this much
+constexpr double kSquareDistance = 0.2;     // cube to square centre
+constexpr double kGraspFromEnd = 0.04;      // grasp point inside the stick's end
+constexpr double kContactFromGrasp = 0.16;  // where along the stick it meets the cube
+constexpr double kBehindGap = 0.015;        // between the cube and the stick, besides their half widths
+constexpr double kToolHeight = 0.02;        // tool point above the table when grasping
+constexpr double kLift = 0.004;             // the held stick clears the table by this much
 const char* kSquares[] = {"target", "distractor0", "distractor1", "distractor2"};
 // Square directions from the cube in the base frame (the stick lies on the free +x side).
 constexpr double kSlotAngles[] = {0.5 * M_PI, 0.75 * M_PI, M_PI, 1.25 * M_PI, 1.5 * M_PI};
@@ -88,10 +89,13 @@ class ReachAndDrag : public Task {
       const sim::Vec3 p = cube + kSquareDistance * sim::Vec3(std::cos(a), std::sin(a), 0);
       e.PlaceStatic(kSquares[k], p, sim::Quat::Identity());  // in the task base's frame
     }
-    e.PlaceFree("cube", e.ToWorld(sim::Vec3(cube.x(), cube.y(), kCubeHalf + parts::kRestGap)),
+    const double cube_scale = e.scene().BodyScale(e.scene().BodyId("cube"));
+    const double stick_scale = e.scene().BodyScale(e.scene().BodyId("stick"));
+    e.PlaceFree("cube", e.ToWorld(sim::Vec3(cube.x(), cube.y(), cube_scale * kCubeHalf + parts::kRestGap)),
                 e.ToWorld(parts::Yaw(rng.Uniform(-0.2, 0.2))));
     // The stick on the free side, roughly across the base's x axis.
-    const sim::Vec3 stick(rng.Uniform(0.13, 0.17), rng.Uniform(-0.04, 0.04), kStickHalf.z() + parts::kRestGap);
+    const sim::Vec3 stick(rng.Uniform(0.13, 0.17), rng.Uniform(-0.04, 0.04),
+                          stick_scale * kStickHalf.z() + parts::kRestGap);
     e.PlaceFree("stick", e.ToWorld(stick), e.ToWorld(parts::Yaw(M_PI / 2 + rng.Uniform(-0.3, 0.3))));
     e.sim().Forward();
     for (const planner::KeyframeAction& k : Expert(e)) parts::RequireReach(e, k.position);
@@ -104,14 +108,18 @@ class ReachAndDrag : public Task {
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
+    const double cube_scale = e.scene().BodyScale(e.scene().BodyId("cube"));
+    const double stick_scale = e.scene().BodyScale(e.scene().BodyId("stick"));
+    const sim::Vec3 stick_half = stick_scale * kStickHalf;
     const sim::Pose stick = e.BodyPose("stick");
     const sim::Vec3 axis = stick.orientation * sim::Vec3::UnitX();
     // Grasp the end nearer the robot, fingers across the stick.
     const sim::Vec3 robot = e.scene().options().robot_base;
-    const sim::Vec3 end_a = stick.position + (kStickHalf.x() - kGraspFromEnd) * axis;
-    const sim::Vec3 end_b = stick.position - (kStickHalf.x() - kGraspFromEnd) * axis;
+    const sim::Vec3 end_a = stick.position + (stick_half.x() - kGraspFromEnd) * axis;
+    const sim::Vec3 end_b = stick.position - (stick_half.x() - kGraspFromEnd) * axis;
     sim::Vec3 grasp = (end_a - robot).head<2>().norm() < (end_b - robot).head<2>().norm() ? end_a : end_b;
-    grasp.z() = sim::TableGeometry::kTopZ + kToolHeight;
+    const double tool_height = std::min(kToolHeight, 2 * stick_half.z() - 0.004);  // below the stick's top
+    grasp.z() = sim::TableGeometry::kTopZ + tool_height;
     sim::Vec3 reach = stick.position - grasp;  // from the grasp towards the far end
     reach.z() = 0;
     reach.normalize();
@@ -136,9 +144,11 @@ class ReachAndDrag : public Task {
       }
     }
     const sim::Vec3 held = parts::Yaw(best_turn) * reach;  // the stick's direction while dragging
-    const double z = sim::TableGeometry::kTopZ + kToolHeight + kLift;
-    sim::Vec3 start = cube - kBehind * dir - kContactFromGrasp * held;
-    sim::Vec3 end = target - kBehind * dir - kContactFromGrasp * held;
+    const double z = sim::TableGeometry::kTopZ + tool_height + kLift;
+    const double behind = cube_scale * kCubeHalf + stick_half.y() + kBehindGap;  // cube centre to the stick's line
+    const double contact = stick_scale * kContactFromGrasp;
+    sim::Vec3 start = cube - behind * dir - contact * held;
+    sim::Vec3 end = target - behind * dir - contact * held;
     start.z() = end.z() = z;
 
     const sim::Quat g = TopDownGrasp(grasp_yaw), d = TopDownGrasp(best_yaw);

@@ -66,7 +66,10 @@ class PlacementError : public std::runtime_error {
 // One episode's view of the world, with the helpers task definitions use.
 class Episode {
  public:
-  Episode(sim::Simulation& sim, int variation, uint64_t seed) : sim_(sim), variation_(variation), seed_(seed) {}
+  Episode(const Task& task, sim::Simulation& sim, int variation, uint64_t seed)
+      : task_(task), sim_(sim), variation_(variation), seed_(seed) {}
+
+  const Task& task() const { return task_; }
 
   sim::Simulation& sim() { return sim_; }
   const sim::Simulation& sim() const { return sim_; }
@@ -103,6 +106,7 @@ class Episode {
   std::map<std::string, std::map<std::string, std::vector<double>>> applied;
 
  private:
+  const Task& task_;
   sim::Simulation& sim_;
   int variation_;
   uint64_t seed_;

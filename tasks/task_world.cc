@@ -49,6 +49,7 @@ TaskWorld::TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options)
   base.pos = sim::Vec3(0.2, 0.0, sim::TableGeometry::kTopZ);
   task_->Build(builder, base);
   builder.AddBody(std::move(base));
+  for (const auto& m : options_.modifiers) m->AddToScene(builder);
   scene_ = builder.Build();
   base_body_ = scene_->BodyId(kBaseBody);
   const mjModel* m = scene_->model();
@@ -59,7 +60,7 @@ TaskWorld::TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options)
   sim_ = std::make_unique<sim::Simulation>(*scene_);
   gripper_ = std::make_unique<sim::Gripper>(*sim_, options_.action.gripper);
   executor_ = std::make_unique<planner::ActionExecutor>(*scene_, options_.action);
-  episode_ = std::make_unique<Episode>(*sim_, 0, 0);
+  episode_ = std::make_unique<Episode>(*task_, *sim_, 0, 0);
 }
 
 TaskWorld::~TaskWorld() = default;
@@ -152,7 +153,7 @@ Episode& TaskWorld::Reset(int variation, uint64_t seed) {
                                 " is out of range; expected 0.." + std::to_string(task_->variation_count() - 1));
   }
   sim::Rng rng(seed);
-  episode_ = std::make_unique<Episode>(*sim_, variation, seed);
+  episode_ = std::make_unique<Episode>(*task_, *sim_, variation, seed);
   steps_ = 0;
   std::vector<sim::Rng> modifier_rngs;
   for (const auto& m : options_.modifiers) modifier_rngs.emplace_back(ModifierSeed(seed, m->name()));

@@ -37,6 +37,9 @@ class SceneModifier {
  public:
   virtual ~SceneModifier() = default;
   virtual std::string name() const = 0;
+  // Bodies the modifier needs in the compiled scene (distractors): called once, when the
+  // TaskWorld it comes with in TaskWorldOptions::modifiers is built.
+  virtual void AddToScene(sim::SceneBuilder& builder) const { (void)builder; }
   virtual void BeforeTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
   virtual void AfterTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
 };
@@ -72,7 +75,8 @@ class TaskWorld {
   planner::ActionExecutor& executor() { return *executor_; }
   Episode& episode() { return *episode_; }
   const TaskWorldOptions& options() const { return options_; }
-  // The modifiers the next Reset() applies (a sweep's worker changes them between settings).
+  // The modifiers the next Reset() applies (a sweep's worker changes them between settings). A
+  // modifier that adds to the scene (AddToScene) must come in TaskWorldOptions instead.
   void set_modifiers(std::vector<std::shared_ptr<const SceneModifier>> modifiers) {
     options_.modifiers = std::move(modifiers);
   }

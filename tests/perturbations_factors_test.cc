@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "perturbations/distractors.h"
 #include "perturbations/factor.h"
 #include "perturbations/task_factors.h"
 #include "perturbations/textures.h"
@@ -56,9 +57,15 @@ Snapshot Take(tasks::TaskWorld& world) {
   return s;
 }
 
+tasks::TaskWorldOptions With(const std::string& task, const std::vector<std::string>& factors) {
+  tasks::TaskWorldOptions options;
+  options.modifiers = MakeModifiers(factors, *tasks::MakeTask(task));
+  return options;
+}
+
 struct Perturbed {
-  explicit Perturbed(const std::string& task, std::vector<std::string> factors = {}) : world(tasks::MakeTask(task)) {
-    world.set_modifiers(MakeModifiers(factors, world.task()));
+  explicit Perturbed(const std::string& task, const std::vector<std::string>& factors = {})
+      : world(tasks::MakeTask(task), With(task, factors)) {
     world.Reset(kVariation, Seed(task));
   }
   tasks::TaskWorld world;
@@ -225,17 +232,23 @@ TEST(ObjectPhysicsTest, FrictionAndMassOfTheCubeOnlyWithinColosseumsRanges) {
   }
 }
 
-const std::vector<std::string> kImplemented = {"MO_Color",    "RO_Color",        "MO_Texture",    "RO_Texture",
-                                               "Light_Color", "Table_Color",     "Table_Texture", "Background_Texture",
-                                               "Camera_Pose", "Object_Friction", "Object_Mass"};
+// The factors that edit what the scene compiles (all but Distractor, which adds bodies).
+const std::vector<std::string> kInPlace = {
+    "MO_Size",     "RO_Size",       "MO_Color",           "RO_Color",    "MO_Texture",      "RO_Texture", "Light_Color",
+    "Table_Color", "Table_Texture", "Background_Texture", "Camera_Pose", "Object_Friction", "Object_Mass"};
+std::vector<std::string> Implemented() {
+  std::vector<std::string> all = kInPlace;
+  all.push_back("Distractor");
+  return all;
+}
 
 TEST(FactorDeterminismTest, SameSeedSamePerturbedEpisodeAndAFreshOneAfterIt) {
   Perturbed fresh("reach_and_drag");
   const Snapshot fresh_state = Take(fresh.world);
-  Perturbed all("reach_and_drag", kImplemented);
+  Perturbed all("reach_and_drag", kInPlace);
   const Snapshot first = Take(all.world);
   const auto applied = all.world.episode().applied;
-  EXPECT_EQ(applied.size(), kImplemented.size());
+  EXPECT_EQ(applied.size(), kInPlace.size());
   EXPECT_FALSE(first == fresh_state);
 
   all.world.Reset(kVariation, Seed("reach_and_drag", 5));  // another episode in between
@@ -318,7 +331,7 @@ TEST(TextureFactorTest, ALongLivedRendererUploadsEachEpisodesTextures) {
 
 TEST(FactorDeterminismTest, EnablingOneFactorNeverChangesAnothersDraws) {
   Perturbed alone("reach_and_drag", {"MO_Color"});
-  Perturbed together("reach_and_drag", kImplemented);
+  Perturbed together("reach_and_drag", Implemented());
   EXPECT_EQ(together.world.episode().applied.at("MO_Color"), alone.world.episode().applied.at("MO_Color"));
   Perturbed camera("reach_and_drag", {"Camera_Pose"});
   EXPECT_EQ(together.world.episode().applied.at("Camera_Pose"), camera.world.episode().applied.at("Camera_Pose"));
@@ -360,15 +373,142 @@ TEST(TaskFactorsTest, ColosseumsTargetsForItsTasksAndDeclaredObjectsForTheOthers
 // and is implemented sets its episode up.
 TEST(TaskFactorsTest, EveryRegisteredTaskTakesEveryImplementedFactorThatAppliesToIt) {
   for (const std::string& name : tasks::TaskNames()) {
-    tasks::TaskWorld world(tasks::MakeTask(name));
     std::vector<std::string> factors;
-    for (const std::string& f : ApplicableFactors(FactorsOf(world.task()))) {
-      if (std::count(kImplemented.begin(), kImplemented.end(), f) != 0) factors.push_back(f);
+    for (const std::string& f : ApplicableFactors(FactorsOf(*tasks::MakeTask(name)))) {
+      if (std::count(kInPlace.begin(), kInPlace.end(), f) != 0 || f == "Distractor") factors.push_back(f);
     }
-    world.set_modifiers(MakeModifiers(factors, world.task()));
+    tasks::TaskWorld world(tasks::MakeTask(name), With(name, factors));
     EXPECT_NO_THROW(world.Reset(0, Seed(name))) << name;
     EXPECT_EQ(world.episode().applied.size(), factors.size()) << name;
   }
+}
+
+TEST(ObjectSizeTest, ScalesGeomsMassAndChildrenAndTheExpertFollows) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed sized("reach_and_drag", {"MO_Size", "RO_Size"});
+  const mjModel* m = sized.world.scene().model();
+  const mjModel* f = fresh.world.scene().model();
+  const double stick = sized.world.episode().applied.at("MO_Size").at("stick").at(0);
+  const double cube = sized.world.episode().applied.at("RO_Size").at("cube").at(0);
+  EXPECT_GE(stick, 0.8);
+  EXPECT_LE(stick, 1.1);
+  EXPECT_GE(cube, 0.5);
+  EXPECT_LE(cube, 1.0);
+  const int stick_geom = sized.world.scene().GeomId("stick_geom"), cube_body = sized.world.scene().BodyId("cube");
+  EXPECT_NEAR(m->geom_size[3 * stick_geom], stick * f->geom_size[3 * stick_geom], 1e-12);
+  EXPECT_NEAR(m->body_mass[cube_body], cube * cube * cube * f->body_mass[cube_body], 1e-12);
+  EXPECT_NEAR(m->body_inertia[3 * cube_body], std::pow(cube, 5) * f->body_inertia[3 * cube_body], 1e-15);
+  EXPECT_DOUBLE_EQ(sized.world.scene().BodyScale(cube_body), cube);
+  // The cube rests on the table at its scaled height.
+  EXPECT_NEAR(sized.world.episode().BodyPose("cube").position.z() - sim::TableGeometry::kTopZ,
+              cube * f->geom_size[3 * sized.world.scene().GeomId("cube_geom")], 2e-3);
+  // The expert solves scaled episodes of both COLOSSEUM tasks here.
+  for (const char* task : {"reach_and_drag", "open_drawer"}) {
+    tasks::TaskWorld world(tasks::MakeTask(task), With(task, {"MO_Size"}));
+    for (int k = 0; k < 3; ++k) {
+      world.Reset(0, Seed(task, k));
+      const tasks::TaskWorld::ExpertRun run = world.RunExpert();
+      EXPECT_TRUE(run.success) << task << " episode " << k << ": " << run.failure;
+    }
+  }
+  // A cabinet scaled down has its drawers, handles and travel scaled with it.
+  Perturbed drawer("open_drawer", {"MO_Size"});
+  const double s = drawer.world.episode().applied.at("MO_Size").at("drawer_frame").at(0);
+  const int top = drawer.world.scene().BodyId("drawer_top");
+  EXPECT_DOUBLE_EQ(drawer.world.scene().BodyScale(top), s);
+  const int joint = mj_name2id(drawer.world.scene().model(), mjOBJ_JOINT, "drawer_joint_top");
+  Perturbed plain("open_drawer");
+  EXPECT_NEAR(drawer.world.scene().model()->jnt_range[2 * joint + 1],
+              s * plain.world.scene().model()->jnt_range[2 * joint + 1], 1e-12);
+}
+
+TEST(DistractorTest, CatalogueOfThirtyHouseholdObjectsThatFitASlot) {
+  const std::vector<DistractorObject>& objects = DistractorObjects();
+  EXPECT_GE(objects.size(), 30u);
+  std::set<std::string> names;
+  for (const DistractorObject& o : objects) {
+    names.insert(o.name);
+    EXPECT_GT(o.mass, 0) << o.name;
+    std::map<sim::GeomType, int> kinds;
+    for (const DistractorPart& p : o.parts) ++kinds[p.type];
+    for (const auto& [kind, n] : kinds) {
+      EXPECT_LE(n, std::count(DistractorSlotParts().begin(), DistractorSlotParts().end(), kind)) << o.name;
+    }
+    const DistractorExtent e = ExtentOf(o);
+    EXPECT_NEAR(e.bottom, 0.0, 1e-9) << o.name;  // stands on its origin
+    EXPECT_GT(e.top, 0.01) << o.name;
+    EXPECT_LT(e.top, 0.3) << o.name;
+    EXPECT_LT(e.radius, 0.2) << o.name;
+  }
+  EXPECT_EQ(names.size(), objects.size());
+}
+
+TEST(DistractorTest, ObjectsRestOnTheTableClearOfTheTaskAndOfTheExpertsPath) {
+  Perturbed fresh("reach_and_drag");
+  Perturbed with("reach_and_drag", {"Distractor"});
+  const auto& applied = with.world.episode().applied.at("Distractor");
+  ASSERT_EQ(applied.size(), 2u);  // COLOSSEUM's count for reach_and_drag
+  const sim::Bounds region = sim::SpawnRegion();
+  const std::vector<planner::KeyframeAction> keys = with.world.task().Expert(with.world.episode());
+  const mjData* d = with.world.sim().data();
+  std::set<int> shown;
+  for (int slot = 0; slot < 2; ++slot) {
+    const std::vector<double>& v = applied.at(DistractorBody(slot));
+    const DistractorObject& object = DistractorObjects().at(static_cast<size_t>(v[0]));
+    const int body = with.world.scene().BodyId(DistractorBody(slot));
+    shown.insert(body);
+    // After the settle steps it still stands where it was put, on the table.
+    const sim::Vec3 at(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+    EXPECT_NEAR(at.x(), v[1], 0.01) << object.name;
+    EXPECT_NEAR(at.y(), v[2], 0.01) << object.name;
+    EXPECT_NEAR(at.z(), v[3], 0.01) << object.name;
+    EXPECT_TRUE(at.x() >= region.min.x() && at.x() <= region.max.x()) << object.name;
+    const double radius = ExtentOf(object).radius;
+    for (const planner::KeyframeAction& k : keys) {
+      EXPECT_GE(std::hypot(k.position.x() - at.x(), k.position.y() - at.y()), radius) << object.name;
+    }
+    for (const char* task_body : {"stick", "cube"}) {
+      const sim::Pose p = with.world.episode().BodyPose(task_body);
+      EXPECT_GT(std::hypot(p.position.x() - at.x(), p.position.y() - at.y()), radius + 0.05) << object.name;
+    }
+  }
+  // The task's own objects are where they are without distractors.
+  for (const char* task_body : {"stick", "cube"}) {
+    EXPECT_LT(
+        (with.world.episode().BodyPose(task_body).position - fresh.world.episode().BodyPose(task_body).position).norm(),
+        1e-6);
+  }
+  // Both are in the front camera's view; the parked slots are not.
+  const sim::CameraFrame front = Front(with.world);
+  std::set<int> seen(front.mask.begin(), front.mask.end());
+  for (int b : shown) EXPECT_EQ(seen.count(b), 1u) << with.world.scene().BodyName(b);
+  for (int slot = 2; slot < kDistractorSlots; ++slot) {
+    EXPECT_EQ(seen.count(with.world.scene().BodyId(DistractorBody(slot))), 0u);
+  }
+  // Same seed, same objects at the same places.
+  const auto first = applied;
+  with.world.Reset(kVariation, Seed("reach_and_drag", 4));
+  with.world.Reset(kVariation, Seed("reach_and_drag"));
+  EXPECT_EQ(with.world.episode().applied.at("Distractor"), first);
+}
+
+TEST(DistractorTest, TheExpertStillSolvesAndAWorldWithoutSlotsIsToldHowToGetThem) {
+  tasks::TaskWorld world(tasks::MakeTask("reach_and_drag"), With("reach_and_drag", {"Distractor"}));
+  int solved = 0;
+  for (int k = 0; k < 4; ++k) {
+    world.Reset(kVariation, Seed("reach_and_drag", k));
+    solved += world.RunExpert().success;
+  }
+  EXPECT_EQ(solved, 4);
+  tasks::TaskWorld plain(tasks::MakeTask("reach_and_drag"));
+  plain.set_modifiers(MakeModifiers({"Distractor"}, plain.task()));
+  std::string error;
+  try {
+    plain.Reset(kVariation, Seed("reach_and_drag"));
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("TaskWorldOptions::modifiers"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "perturbations/factor.h"
 #include "perturbations/factors.h"
+#include "perturbations/task_factors.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
 
@@ -59,19 +60,16 @@ std::vector<double> State(tasks::TaskWorld& world) {
   return std::vector<double>(d->qpos, d->qpos + world.scene().model()->nq);
 }
 
-TEST(FactorRegistryTest, UnimplementedFactorsAreRefusedByName) {
+TEST(FactorRegistryTest, EveryColosseumFactorIsImplementedAndOnlyTheirNamesRegister) {
+  std::vector<std::string> factors(FactorNames().begin() + 1, FactorNames().end());  // all but "All"
+  EXPECT_EQ(ImplementedFactors(), factors);
   const auto task = tasks::MakeTask("close_jar");
-  const std::string e = ErrorOf([&] { MakeModifiers({"MO_Size"}, *task); });
-  EXPECT_NE(e.find("MO_Size"), std::string::npos) << e;
-  EXPECT_NE(e.find("not implemented"), std::string::npos) << e;
-  EXPECT_NE(e.find("Light_Color"), std::string::npos) << e;  // among the implemented ones
   EXPECT_TRUE(MakeModifiers({}, *task).empty());
   EXPECT_THROW(RegisterFactor("Gravity", nullptr), std::invalid_argument);
+  EXPECT_THROW(RegisterFactor("All", nullptr), std::invalid_argument);
 }
 
-TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextReset) {
-  // Registered under a name no built-in factor has yet, on close_jar's declared objects.
-  RegisterFactor("Distractor", [](const TaskFactors& c) { return std::make_shared<TintManipulated>("Distractor", c); });
+TEST(SceneModifierTest, AModifierReachesTheEpisodeAndIsGoneAtTheNextReset) {
   const uint64_t seed = tasks::EpisodeSeed("close_jar", tasks::Split::kTest, 3);
   tasks::TaskWorld fresh(tasks::MakeTask("close_jar"));
   fresh.Reset(2, seed);
@@ -79,17 +77,17 @@ TEST(FactorRegistryTest, RegisteredFactorReachesTheEpisodeAndIsGoneAtTheNextRese
   const std::vector<double> fresh_state = State(fresh);
 
   tasks::TaskWorld world(tasks::MakeTask("close_jar"));
-  world.set_modifiers(MakeModifiers({"Distractor"}, world.task()));
+  world.set_modifiers({std::make_shared<TintManipulated>("Tint", FactorsOf(world.task()))});
   world.Reset(2, seed);
   const int lid = world.scene().BodyId("lid");
   const int lid_geom = world.scene().GeomId("lid_disc");
   EXPECT_EQ(world.scene().model()->geom_bodyid[lid_geom], lid);
-  EXPECT_FLOAT_EQ(world.scene().model()->geom_rgba[4 * lid_geom + 1], 1.0f);  // the factor's green
+  EXPECT_FLOAT_EQ(world.scene().model()->geom_rgba[4 * lid_geom + 1], 1.0f);  // the modifier's green
   EXPECT_NE(Colors(world), fresh_colors);
   // The same seed gives the same perturbed episode.
-  const double draw = world.episode().value.at("Distractor");
+  const double draw = world.episode().value.at("Tint");
   world.Reset(2, seed);
-  EXPECT_EQ(world.episode().value.at("Distractor"), draw);
+  EXPECT_EQ(world.episode().value.at("Tint"), draw);
 
   // An unperturbed reset after a perturbed one is a fresh episode, bit for bit.
   world.set_modifiers({});

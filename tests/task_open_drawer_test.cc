@@ -14,7 +14,7 @@ TEST(OpenDrawerTest, OpeningAnotherDrawerIsNoSuccess) {
     const uint64_t seed = EpisodeSeed("open_drawer", Split::kTest, static_cast<uint64_t>(k));
     // The expert of the middle drawer, with the bottom drawer asked for.
     world.Reset(1, seed);
-    Episode bottom(world.sim(), 0, seed);
+    Episode bottom(world.task(), world.sim(), 0, seed);
     bottom.set_base(world.episode().base());
     const ConditionPtr asked = world.task().Success(bottom);
     asked->Reset(world.sim());

@@ -14,7 +14,7 @@ TEST(PutItemInDrawerTest, TheBlockInAnotherDrawerIsNoSuccess) {
   const uint64_t seed = EpisodeSeed("put_item_in_drawer", Split::kTest, 0);
   // The expert of the top drawer, with the middle drawer asked for.
   world.Reset(2, seed);
-  Episode middle(world.sim(), 1, seed);
+  Episode middle(world.task(), world.sim(), 1, seed);
   middle.set_base(world.episode().base());
   const ConditionPtr asked = world.task().Success(middle);
   asked->Reset(world.sim());

@@ -18,7 +18,7 @@ TEST(SlideBlockToColorTargetTest, WrongSquareDoesNotSolve) {
     world.Reset(variation, seed);
     // The expert of another variation, in this very scene, pushes the block onto another square.
     const int wrong = (variation + 1 + k % 3) % 4;
-    Episode other(world.sim(), wrong, seed);
+    Episode other(world.task(), world.sim(), wrong, seed);
     other.set_base(world.episode().base());
     bool ran = true, solved = false;
     for (const auto& key : world.task().Expert(other)) {

@@ -14,7 +14,7 @@ TEST(SweepToDustpanOfSizeTest, OtherDustpanDoesNotSolve) {
     const uint64_t seed = EpisodeSeed("sweep_to_dustpan_of_size", Split::kTest, 7 + variation);
     world.Reset(variation, seed);
     // The expert of the other variation, in this very scene, sweeps into the other pan.
-    Episode other(world.sim(), 1 - variation, seed);
+    Episode other(world.task(), world.sim(), 1 - variation, seed);
     other.set_base(world.episode().base());
     const auto keys = world.task().Expert(other);
     bool solved = false;

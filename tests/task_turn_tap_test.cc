@@ -16,7 +16,7 @@ TEST(TurnTapTest, TurningTheOtherHandleIsNoSuccess) {
     const uint64_t seed = EpisodeSeed("turn_tap", Split::kTest, static_cast<uint64_t>(k));
     // The expert of the right handle, with the left one asked for.
     world.Reset(1, seed);
-    Episode left(world.sim(), 0, seed);
+    Episode left(world.task(), world.sim(), 0, seed);
     left.set_base(world.episode().base());
     const ConditionPtr asked = world.task().Success(left);
     asked->Reset(world.sim());

@@ -137,7 +137,12 @@ void InitDrawerUnit(Episode& episode) {
 
 sim::Vec3 HandlePosition(const Episode& episode, int level) {
   const sim::Pose p = episode.BodyPose(DrawerBody(level));
-  return p.position + p.orientation * sim::Vec3(-kHandleOut, 0, 0);
+  const double scale = episode.scene().BodyScale(episode.scene().BodyId(DrawerBody(level)));
+  return p.position + p.orientation * sim::Vec3(-scale * kHandleOut, 0, 0);
+}
+
+double Travel(const Episode& episode) {
+  return episode.scene().BodyScale(episode.scene().BodyId("drawer_frame")) * kTravel;
 }
 
 sim::Vec3 OpenDirection(const Episode& episode) { return episode.base().orientation * sim::Vec3(-1, 0, 0); }

@@ -47,6 +47,9 @@ void AddDrawerUnit(sim::SceneBuilder& builder, sim::Body& base);
 // Closes every drawer.
 void InitDrawerUnit(Episode& episode);
 
+// How far the drawers slide: kTravel, times the cabinet's scale (COLOSSEUM's size factor scales
+// the whole cabinet, the handles' offsets included).
+double Travel(const Episode& episode);
 // World position of a drawer's handle bar centre at the current state.
 sim::Vec3 HandlePosition(const Episode& episode, int level);
 // The tool orientation that takes a level's handle from the front: tool z along the drawer's
