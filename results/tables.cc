@@ -373,9 +373,9 @@ std::vector<Table> ColosseumTables(const std::vector<EpisodeRecord>& records, co
     change.columns.push_back("Avg. Change");
     change.decimals.push_back(1);
     absolute.notes.push_back(EpisodesNote(flat));
-    absolute.notes.push_back("Avg. Success and Avg. Rank are over the perturbed settings (" +
-                             std::string(kNoPerturbation) +
-                             " excluded). Perturbations are recorded but not applied to the scene yet.");
+    absolute.notes.push_back(
+        "Avg. Success and Avg. Rank are over the perturbed settings (" + std::string(kNoPerturbation) +
+        " excluded); a setting's average is over the tasks it applies to and that the records hold.");
     if (with_paper) absolute.notes.push_back(kReportedNote);
     change.notes.push_back("Negative: the setting lowers the success rate.");
     tables.push_back(absolute);
