@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(MJBENCH_WERROR "Treat warnings as errors" OFF)
+option(MJBENCH_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 # MuJoCo 2.2's GL loader picks the first backend it finds in the process, so a binary links
 # exactly one of them (README.md): OSMesa works everywhere, EGL pays only on a GPU.
 set(MJBENCH_GL "osmesa" CACHE STRING "Off-screen GL backend: osmesa or egl")
@@ -70,6 +71,10 @@ add_subdirectory(results)
 add_subdirectory(cli)
 add_subdirectory(bench)
 add_subdirectory(tools)
+
+if(MJBENCH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,5 +1,6 @@
 # benchmark library: protocols, the episode runner, worker-process sweeps, records and GIF videos.
 add_library(mjbench_benchmark
+  checkpoint_hash.cc
   episode_runner.cc
   gif.cc
   protocol.cc

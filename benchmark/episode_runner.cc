@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "benchmark/checkpoint_hash.h"
 #include "benchmark/gif.h"
 #include "perturbations/factor.h"
 #include "sim/mujoco_guard.h"
@@ -89,6 +90,8 @@ EpisodeRecord PlannedRecord(const RunnerOptions& options, const EpisodeSpec& spe
   r.seed = tasks::EpisodeSeed(spec.task, tasks::Split::kTest, static_cast<uint64_t>(spec.episode), spec.base_seed);
   r.seed_index = spec.seed_index;
   r.episode_length = options.episode_length;
+  r.cameras = options.cameras;
+  r.image_size = options.image_size;
   return r;
 }
 
@@ -240,7 +243,7 @@ void EpisodeRunner::PolicyFor(int seed_index, EpisodeRecord& record) {
     auto it = checkpoint_hashes_.find(checkpoint);
     if (it == checkpoint_hashes_.end()) {
       try {
-        it = checkpoint_hashes_.emplace(checkpoint, FileHash(checkpoint)).first;
+        it = checkpoint_hashes_.emplace(checkpoint, CheckpointHash(checkpoint)).first;
       } catch (const std::exception& e) {
         throw SetupError(e.what());
       }
@@ -253,6 +256,9 @@ void EpisodeRunner::PolicyFor(int seed_index, EpisodeRecord& record) {
   } catch (const std::exception& e) {
     throw SetupError("cannot create policy " + options_.policy + ": " + e.what());
   }
+  const std::string incompatible =
+      policy_->Incompatibility({options_.cameras, options_.image_size, options_.image_size, options_.observation});
+  if (!incompatible.empty()) throw SetupError(incompatible);
   policy_checkpoint_ = checkpoint;
   policy_built_ = true;
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "benchmark/json_input.h"
 #include "perturbations/factors.h"
 #include "sim/scene.h"
 #include "tasks/registry.h"
@@ -93,7 +94,7 @@ class Fields {
   int Variation(const std::string& key) {
     const json* v = Find(key);
     if (!v || (v->is_string() && v->get<std::string>() == "all")) return -1;
-    if (v->is_number_integer() && v->get<long long>() >= 0) return v->get<int>();
+    if (v->is_number_integer() && v->get<long long>() >= 0 && v->get<long long>() <= 100000) return v->get<int>();
     Fail("field '" + key + "' must be \"all\" or a variation index, got " + v->dump());
   }
   void Finish() const {
@@ -153,9 +154,11 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
   const std::string where = "protocol file " + (file.empty() ? std::string("<memory>") : file);
   json j;
   try {
-    j = json::parse(json_text);
+    j = ParseJsonRejectingDuplicateKeys(json_text);
   } catch (const json::exception& e) {  // malformed, or a number beyond any range (1e400)
     throw ProtocolError(where + ": invalid JSON: " + JsonMessage(e));
+  } catch (const std::invalid_argument& e) {  // a key twice in one object
+    throw ProtocolError(where + ": " + e.what());
   }
   Protocol p;
   p.file = file;
@@ -191,6 +194,12 @@ Protocol ParseProtocol(const std::string& json_text, const std::string& file) {
       f.Fail("field 'scene_bounds' must be 6 numbers (x, y, z min, then max), got " + b->dump());
     }
     p.scene_bounds = b->get<std::vector<double>>();
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(p.scene_bounds[axis] < p.scene_bounds[axis + 3])) {
+        f.Fail("field 'scene_bounds': " + std::string(1, "xyz"[axis]) + " min " + b->at(axis).dump() +
+               " is not below its max " + b->at(axis + 3).dump());
+      }
+    }
   }
   p.train_demos = f.PositiveInt("train_demos", p.train_demos);
   p.eval_episodes = f.PositiveInt("eval_episodes", p.eval_episodes, true);

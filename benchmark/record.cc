@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "benchmark/json_input.h"
+
 namespace mjbench::benchmark {
 namespace {
 
@@ -81,6 +83,16 @@ int AtLeast(int value, int min, const char* key) {
 template <class T>
 T GetOr(const json& j, const char* key, T fallback) {
   return j.contains(key) ? Get<T>(j, key) : fallback;
+}
+
+// A records line that parses as a record (a last line that lacks only its newline).
+bool IsWholeRecord(const std::string& line) {
+  try {
+    ParseRecordLine(line);
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 }  // namespace
@@ -166,6 +178,8 @@ json ToJson(const EpisodeRecord& r) {
               {"seed", r.seed},
               {"seed_index", r.seed_index},
               {"episode_length", r.episode_length},
+              {"cameras", r.cameras},
+              {"image_size", r.image_size},
               {"success", r.success},
               {"steps", r.steps},
               {"failure", FailureName(r.failure)},
@@ -200,6 +214,8 @@ EpisodeRecord RecordFromJson(const json& j) {
   r.seed = Get<uint64_t>(j, "seed");
   r.seed_index = AtLeast(Get<int>(j, "seed_index"), 0, "seed_index");
   r.episode_length = AtLeast(GetOr<int>(j, "episode_length", 25), 1, "episode_length");
+  r.cameras = GetOr<std::vector<std::string>>(j, "cameras", {});
+  r.image_size = AtLeast(GetOr<int>(j, "image_size", 0), 0, "image_size");
   r.success = Get<bool>(j, "success");
   r.steps = AtLeast(Get<int>(j, "steps"), 0, "steps");
   const std::string failure = GetOr<std::string>(j, "failure", "");
@@ -242,11 +258,39 @@ std::string RecordKey(const EpisodeRecord& r) {
   return key.dump();
 }
 
+std::vector<std::string> ResultConditionDifferences(const EpisodeRecord& recorded, const EpisodeRecord& planned) {
+  std::vector<std::string> out;
+  auto differ = [&out](const char* field, const std::string& was, const std::string& now) {
+    if (was != now) out.push_back(std::string(field) + ": recorded '" + was + "', this run '" + now + "'");
+  };
+  auto list = [](const std::vector<std::string>& items) {
+    std::string s;
+    for (const std::string& item : items) s += (s.empty() ? "" : ",") + item;
+    return s;
+  };
+  differ("policy", recorded.policy, planned.policy);
+  // The hash, not the path: the same weights under another name are the same policy.
+  if (recorded.checkpoint_hash != planned.checkpoint_hash) {
+    auto named = [](const EpisodeRecord& r) {
+      return r.checkpoint.empty() ? std::string("none") : r.checkpoint_hash + " (" + r.checkpoint + ")";
+    };
+    differ("checkpoint", named(recorded), named(planned));
+  }
+  if (!recorded.cameras.empty()) differ("cameras", list(recorded.cameras), list(planned.cameras));
+  if (recorded.image_size > 0) {
+    differ("image_size", std::to_string(recorded.image_size), std::to_string(planned.image_size));
+  }
+  differ("episode_length", std::to_string(recorded.episode_length), std::to_string(planned.episode_length));
+  differ("perturbations", list(recorded.perturbations), list(planned.perturbations));
+  return out;
+}
+
 RecordWriter::RecordWriter(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(Errno("cannot open records file " + path));
   // A writer killed mid-line leaves a last line without its newline: cut it off, or the next
-  // record would be glued to it.
+  // record would be glued to it. A last line that is a whole record and lacks only its newline
+  // (an editor that strips it) is a result: it gets its newline and stays.
   const off_t size = ::lseek(fd_, 0, SEEK_END);
   if (size > 0) {
     off_t end = size;
@@ -257,8 +301,16 @@ RecordWriter::RecordWriter(const std::string& path) : path_(path) {
       --end;
     }
     if (end != size) {
-      if (::ftruncate(fd_, end) != 0) throw std::runtime_error(Errno("cannot truncate " + path));
-      ::fsync(fd_);
+      std::string last(static_cast<size_t>(size - end), '\0');
+      if (::pread(fd_, last.data(), last.size(), end) != static_cast<ssize_t>(last.size())) {
+        throw std::runtime_error(Errno("cannot read " + path));
+      }
+      if (IsWholeRecord(last)) {
+        if (::write(fd_, "\n", 1) != 1) throw std::runtime_error(Errno("cannot append to " + path));
+      } else if (::ftruncate(fd_, end) != 0) {
+        throw std::runtime_error(Errno("cannot truncate " + path));
+      }
+      if (::fsync(fd_) != 0) throw std::runtime_error(Errno("cannot fsync " + path));
     }
   }
 }
@@ -275,6 +327,29 @@ void RecordWriter::Append(const EpisodeRecord& record) {
     throw std::runtime_error(n < 0 ? Errno("cannot append to " + path_) : "short write appending to " + path_);
   }
   if (::fsync(fd_) != 0) throw std::runtime_error(Errno("cannot fsync " + path_));
+}
+
+EpisodeRecord ParseRecordLine(const std::string& line) {
+  // nlohmann's messages start with "[json.exception.parse_error.101] "; a number too large to parse
+  // is echoed whole: keep the rest, on one readable line.
+  auto message = [](const json::exception& e) {
+    std::string m = e.what();
+    const size_t close = m.find("] ");
+    if (close != std::string::npos) m = m.substr(close + 2);
+    if (m.size() > 160) m = m.substr(0, 157) + "...";
+    return m;
+  };
+  json j;
+  try {
+    j = ParseJsonRejectingDuplicateKeys(line);  // a repeated key is std::invalid_argument already
+  } catch (const json::exception& e) {          // malformed JSON, or a number out of any range (1e400)
+    throw std::invalid_argument(message(e));
+  }
+  try {
+    return RecordFromJson(j);
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(message(e));
+  }
 }
 
 std::string RecordsFileName(int shard_index, int shard_count) {
@@ -312,22 +387,16 @@ RecordSet ReadRecords(const std::vector<std::string>& paths) {
       ++line_no;
       const size_t end = content.find('\n', start);
       const std::string where = file + ":" + std::to_string(line_no) + ": ";
-      if (end == std::string::npos) {
+      const std::string line = content.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      if (end == std::string::npos && !IsWholeRecord(line)) {
         set.warnings.push_back(where + "truncated last line (an interrupted write) ignored");
         break;
       }
-      const std::string line = content.substr(start, end - start);
-      start = end + 1;
+      start = end == std::string::npos ? content.size() : end + 1;
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
       EpisodeRecord r;
       try {
-        r = RecordFromJson(json::parse(line));
-      } catch (const json::exception& e) {  // malformed JSON, or a number out of any range (1e400)
-        std::string m = e.what();
-        const size_t close = m.find("] ");
-        set.warnings.push_back(where +
-                               "corrupt record skipped: " + (close == std::string::npos ? m : m.substr(close + 2)));
-        continue;
+        r = ParseRecordLine(line);
       } catch (const std::invalid_argument& e) {
         set.warnings.push_back(where + "corrupt record skipped: " + e.what());
         continue;
@@ -341,21 +410,6 @@ RecordSet ReadRecords(const std::vector<std::string>& paths) {
     }
   }
   return set;
-}
-
-std::string FileHash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read checkpoint " + path);
-  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a 64 offset basis
-  char buffer[1 << 16];
-  while (in) {
-    in.read(buffer, sizeof buffer);
-    for (std::streamsize i = 0; i < in.gcount(); ++i)
-      h = (h ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
 }
 
 }  // namespace mjbench::benchmark

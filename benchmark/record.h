@@ -62,7 +62,7 @@ struct EpisodeRecord {
   std::map<std::string, std::string> policy_options;
   std::map<std::string, std::string> policy_settings;  // Policy::settings() (not part of the key)
   std::string checkpoint;                              // path as given ("" if none)
-  std::string checkpoint_hash;                         // FNV-1a 64 of the file bytes, hex ("" if none)
+  std::string checkpoint_hash;                         // CheckpointHash (checkpoint_hash.h), "" if none
   std::string protocol;                                // protocol name ("eval" for `mjbench eval`)
   std::string setting;                                 // protocol setting (COLOSSEUM factor), "" if none
   std::vector<std::string> perturbations;              // canonical COLOSSEUM factors
@@ -78,6 +78,10 @@ struct EpisodeRecord {
   uint64_t seed = 0;   // tasks::EpisodeSeed(task, test, k, base_seed)
   int seed_index = 0;  // training seed (the policy's checkpoint seed)
   int episode_length = 25;
+  // What the policy observed: the protocol's cameras and image size (empty and 0 in records
+  // written before they were recorded: not compared on resume).
+  std::vector<std::string> cameras;
+  int image_size = 0;
   // What happened.
   bool success = false;
   int steps = 0;                           // keyframe actions executed (or attempted)
@@ -93,6 +97,9 @@ struct EpisodeRecord {
 nlohmann::json ToJson(const EpisodeRecord& record);
 // Throws std::invalid_argument naming the missing or mistyped field (or the unknown failure).
 EpisodeRecord RecordFromJson(const nlohmann::json& j);
+// One records line (without its newline), as ReadRecords reads each: throws std::invalid_argument
+// saying what is wrong (malformed JSON, a number out of any range, a missing or mistyped field).
+EpisodeRecord ParseRecordLine(const std::string& line);
 // The JSON line (sorted keys, '\n' terminated).
 std::string SerializeRecord(const EpisodeRecord& record);
 // The identity of an episode for resuming and de-duplication: method, policy options, protocol,
@@ -100,6 +107,12 @@ std::string SerializeRecord(const EpisodeRecord& record);
 // index. The only place keys are computed: a sweep finds what is still to run by building each
 // planned episode's record (PlannedRecord, episode_runner.h) and taking its key.
 std::string RecordKey(const EpisodeRecord& record);
+// What else decides an episode's result but is not its identity: the policy, the checkpoint's
+// content hash, the cameras, the image size, the episode length and the perturbation factors.
+// Lists "field: recorded X, this run Y" for each one in which `planned` differs from `recorded`
+// (a field an older record lacks is not compared). A sweep refuses to resume over a difference:
+// the records it would skip were made by something else.
+std::vector<std::string> ResultConditionDifferences(const EpisodeRecord& recorded, const EpisodeRecord& planned);
 
 // Appends records to one file. Opening drops a truncated last line left by a killed writer.
 class RecordWriter {
@@ -127,8 +140,5 @@ struct RecordSet {
 };
 // Reads record files and folders (every records-*.jsonl inside, in name order).
 RecordSet ReadRecords(const std::vector<std::string>& paths);
-
-// FNV-1a 64 of a file's bytes as 16 hex digits; throws std::runtime_error if it cannot be read.
-std::string FileHash(const std::string& path);
 
 }  // namespace mjbench::benchmark

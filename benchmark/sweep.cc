@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "benchmark/checkpoint_hash.h"
 #include "perturbations/factor.h"
 #include "perturbations/factors.h"
 #include "results/output_file.h"
@@ -182,6 +183,15 @@ std::pair<int, int> ParseShard(const std::string& text) {
 
 std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int episodes, uint64_t base_seed,
                                       int shard_index, int shard_count) {
+  // A plan is held in memory: refuse one that cannot be (a mistyped --episodes or --seeds)
+  // before allocating it.
+  const double planned = static_cast<double>(protocol.tasks.size()) * static_cast<double>(protocol.settings.size()) *
+                         std::max(seeds, 0) * std::max(episodes, 0) / std::max(shard_count, 1);
+  if (planned > kMaxPlannedEpisodes) {
+    throw std::invalid_argument("the plan has " + std::to_string(static_cast<long long>(planned)) +
+                                " episodes (tasks x settings x seeds x episodes per shard); at most " +
+                                std::to_string(kMaxPlannedEpisodes) + " are allowed");
+  }
   std::vector<EpisodeSpec> plan;
   size_t position = 0;
   for (const std::string& task : protocol.tasks) {
@@ -231,6 +241,12 @@ void PrepareOptions(SweepOptions& o, SweepSummary& summary) {
   for (const std::string& task : o.protocol.tasks) {
     const std::unique_ptr<tasks::Task> definition = tasks::MakeTask(task);
     for (const Setting& setting : o.protocol.settings) {
+      if (setting.variation >= definition->variation_count()) {
+        throw std::invalid_argument("protocol " + o.protocol.name + ", setting '" + setting.name + "': variation " +
+                                    std::to_string(setting.variation) + " of task " + task +
+                                    " is out of range; expected 0.." +
+                                    std::to_string(definition->variation_count() - 1) + " or \"all\"");
+      }
       if (!perturbations::FactorsApply(setting.perturbations, *definition)) {
         summary.skipped_settings.push_back(task + ": " + setting.name);
         continue;
@@ -324,10 +340,29 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
   for (const std::string& w : existing.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // A worker_crashed record is not a result: the worker was killed (by the OOM killer, a user, a
   // crash in the policy) and the episode never ended, so it is run again.
-  std::set<std::string> done, crashed;
+  std::map<std::string, const EpisodeRecord*> done;
+  std::set<std::string> crashed;
   for (const EpisodeRecord& r : existing.records) {
-    (r.failure == Failure::kWorkerCrashed ? crashed : done).insert(RecordKey(r));
+    if (r.failure == Failure::kWorkerCrashed) {
+      crashed.insert(RecordKey(r));
+    } else {
+      done.emplace(RecordKey(r), &r);
+    }
   }
+  // What this run's records would hold of the checkpoint, per seed index (hashed once each).
+  std::map<int, std::string> checkpoint_hashes;
+  auto planned_record = [&](const EpisodeSpec& s) {
+    EpisodeRecord r = PlannedRecord(o.runner, s);
+    if (!r.checkpoint.empty()) {
+      auto it = checkpoint_hashes.find(s.seed_index);
+      if (it == checkpoint_hashes.end())
+        it = checkpoint_hashes.emplace(s.seed_index, CheckpointHash(r.checkpoint)).first;
+      r.checkpoint_hash = it->second;
+    }
+    return r;
+  };
+  std::set<std::string> differences;
+  int differing = 0;
 
   const std::vector<EpisodeSpec> plan =
       PlanEpisodes(o.protocol, o.seeds > 0 ? o.seeds : o.protocol.seeds,
@@ -335,8 +370,21 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
   summary.planned = static_cast<int>(plan.size());
   PendingEpisodes pending;
   for (const EpisodeSpec& s : plan) {
-    const std::string key = SpecKey(o.runner, s);
-    if (done.count(key)) {
+    const EpisodeRecord planned = planned_record(s);
+    const std::string key = RecordKey(planned);
+    if (const auto it = done.find(key); it != done.end()) {
+      EpisodeRecord recorded_as_planned = planned;
+      const EpisodeRecord& recorded = *it->second;
+      // A record from before checkpoints were hashed by entry holds the file's byte hash.
+      if (!recorded.checkpoint_hash.empty() && !planned.checkpoint_hash.empty() &&
+          RecordedHashMatches(recorded.checkpoint_hash, planned.checkpoint_hash, planned.checkpoint)) {
+        recorded_as_planned.checkpoint_hash = recorded.checkpoint_hash;
+      }
+      const std::vector<std::string> d = ResultConditionDifferences(recorded, recorded_as_planned);
+      if (!d.empty()) {
+        ++differing;
+        differences.insert(d.begin(), d.end());
+      }
       ++summary.already_done;
       continue;
     }
@@ -344,6 +392,14 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
     if (!pending.by_task.count(s.task)) pending.task_order.push_back(s.task);
     pending.by_task[s.task].push_back(s);
     ++pending.total;
+  }
+  if (differing > 0) {
+    // Skipping them would put another evaluation's results in this run's rows.
+    std::string list;
+    for (const std::string& d : differences) list += (list.empty() ? "" : "; ") + d;
+    throw std::invalid_argument(std::to_string(differing) + " episode(s) recorded in " + dir +
+                                " were evaluated differently from this run (" + list +
+                                "): choose another --out, or --method NAME to record this run as a row of its own");
   }
   return pending;
 }

@@ -55,9 +55,12 @@ struct SweepSummary {
   std::vector<std::string> skipped_tasks, skipped_settings;
 };
 
+// The most episodes one shard's plan may hold (a full paper run is under 10,000 per method and seed).
+constexpr long long kMaxPlannedEpisodes = 10000000;
+
 // The episodes of a protocol in plan order (task, setting, seed index, episode), sharded. A
 // setting whose perturbation factors do not apply to a task (perturbations::FactorsApply) has no
-// episodes of that task.
+// episodes of that task. Throws std::invalid_argument for a plan over kMaxPlannedEpisodes.
 std::vector<EpisodeSpec> PlanEpisodes(const Protocol& protocol, int seeds, int episodes, uint64_t base_seed,
                                       int shard_index = 0, int shard_count = 1);
 // The key the record of an episode will have: RecordKey(PlannedRecord(runner, spec)).

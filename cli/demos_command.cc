@@ -32,18 +32,7 @@ void RunDemos(const DemosArgs& args) {
   options.scene.image_width = options.scene.image_height = args.size;
   tasks::TaskWorld world(tasks::MakeTask(args.task), options);
   const int n_var = world.task().variation_count();
-  int fixed_variation = -1;
-  if (args.variation != "all") {
-    try {
-      fixed_variation = std::stoi(args.variation);
-    } catch (const std::exception&) {
-      fixed_variation = -1;
-    }
-    if (fixed_variation < 0 || fixed_variation >= n_var) {
-      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." +
-                                  std::to_string(n_var - 1));
-    }
-  }
+  const int fixed_variation = ParseVariationFlag(args.variation, n_var);
   sim::RenderOptions render;
   render.cameras = args.cameras;
   sim::Renderer renderer(world.scene(), render);
@@ -81,11 +70,11 @@ void AddDemosCommand(CLI::App& app) {
   auto args = std::make_shared<DemosArgs>();
   CLI::App* cmd = app.add_subcommand("demos", "Record expert keyframe demonstrations (HDF5, one file per episode)");
   cmd->add_option("--task", args->task, "Task name (see `mjbench tasks`)")->required();
-  cmd->add_option("--episodes", args->episodes, "Number of episodes")->check(IntegerAtLeast(1));
+  cmd->add_option("--episodes", args->episodes, "Number of episodes")->check(IntegerInRange(1, kMaxEpisodes));
   cmd->add_option("--variation", args->variation, "Variation index, or 'all' (one drawn per episode from its seed)");
   cmd->add_option("--split", args->split, "train or test (their seeds never overlap)")
       ->check(CLI::IsMember({"train", "test"}));
-  cmd->add_option("--seed", args->seed, "Base seed of the episode seeds");
+  cmd->add_option("--seed", args->seed, "Base seed of the episode seeds")->check(SeedValue());
   cmd->add_option("--cameras", args->cameras, "Cameras recorded at keyframes")
       ->check(CLI::IsMember(sim::AllCameraNames()))
       ->delimiter(',');

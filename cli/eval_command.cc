@@ -37,20 +37,7 @@ void RunEval(const EvalArgs& args) {
   // A factor that does not apply to the task (or is not implemented yet) is refused here, before
   // any record is written.
   perturbations::MakeModifiers(setting.perturbations, *task);
-  if (args.variation != "all") {
-    const int n = task->variation_count();
-    try {
-      size_t used = 0;
-      setting.variation = std::stoi(args.variation, &used);
-      if (used != args.variation.size()) setting.variation = -2;
-    } catch (const std::exception&) {
-      setting.variation = -2;
-    }
-    if (setting.variation < 0 || setting.variation >= n) {
-      throw std::invalid_argument("--variation '" + args.variation + "': expected 'all' or 0.." +
-                                  std::to_string(n - 1));
-    }
-  }
+  setting.variation = ParseVariationFlag(args.variation, task->variation_count());
   benchmark::SweepOptions o;
   o.protocol.name = "eval";
   o.protocol.description = "mjbench eval";
@@ -90,8 +77,8 @@ void AddEvalCommand(CLI::App& app) {
       ->delimiter(',');
   AddPolicyRunOptions(cmd, args->run, "Policy checkpoint file (its hash goes into the records)",
                       "Output directory (records-0of1.jsonl; re-running resumes)");
-  cmd->add_option("--episodes", args->episodes, "Test episodes")->check(IntegerAtLeast(1));
-  cmd->add_option("--seed", args->seed, "Base seed of the test episode seeds");
+  cmd->add_option("--episodes", args->episodes, "Test episodes")->check(IntegerInRange(1, kMaxEpisodes));
+  cmd->add_option("--seed", args->seed, "Base seed of the test episode seeds")->check(SeedValue());
   cmd->add_option("--episode-length", args->episode_length, "Keyframe actions per episode")->check(IntegerAtLeast(1));
   cmd->add_option("--cameras", args->cameras, "Observation cameras")
       ->check(CLI::IsMember(sim::AllCameraNames()))

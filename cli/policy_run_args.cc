@@ -16,7 +16,8 @@ void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& 
   cmd->add_option("--method", args.method, "Row label in tables (default: the policy name)");
   cmd->add_option("--checkpoint", args.checkpoint, checkpoint_help);
   cmd->add_option("--act-timeout", args.act_timeout,
-                  "Seconds a policy call may take before the episode fails (0: none)");
+                  "Seconds a policy call may take before the episode fails (0: none)")
+      ->check(FiniteAtLeast(0));
   cmd->add_flag("--video", args.video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
   cmd->add_option("--out", args.out, out_help)->required();
 }

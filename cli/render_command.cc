@@ -2,7 +2,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +11,7 @@
 #include "cli/commands.h"
 #include "perturbations/factor.h"
 #include "perturbations/factors.h"
+#include "results/output_file.h"
 #include "sim/example_scene.h"
 #include "sim/image_io.h"
 #include "sim/observation.h"
@@ -96,14 +96,15 @@ void RunRender(const RenderArgs& args) {
     sim::WritePngGray16(base + "_mask.png", f.camera.width, f.camera.height, sim::MaskToUint16(f.mask));
     nlohmann::json j = CameraJson(f.camera);
     j["mask_ids"] = names;
-    std::ofstream(base + "_camera.json") << j.dump(2) << "\n";
+    results::WriteFile(base + "_camera.json", j.dump(2) + "\n");
     std::printf("%s: %s_{rgb,depth,mask}.png, %s_camera.json\n", f.camera.name.c_str(), base.c_str(), base.c_str());
   }
   if (!factors.empty()) {
     const std::string path = args.out + "/perturbations.json";
-    std::ofstream(path)
-        << nlohmann::json{{"perturbations", factors}, {"perturbation_parameters", world->episode().applied}}.dump(2)
-        << "\n";
+    results::WriteFile(
+        path,
+        nlohmann::json{{"perturbations", factors}, {"perturbation_parameters", world->episode().applied}}.dump(2) +
+            "\n");
     std::printf("perturbed by %s: the values drawn are in %s\n", perturbations::JoinNames(factors).c_str(),
                 path.c_str());
   }
@@ -124,7 +125,7 @@ void AddRenderCommand(CLI::App& app) {
       ->check(CLI::IsMember(sim::AllCameraNames()))
       ->delimiter(',');
   cmd->add_option("--size", args->size, "Image width and height in pixels")->check(CLI::Range(16, 2048));
-  cmd->add_option("--seed", args->seed, "Seed for the object placement");
+  cmd->add_option("--seed", args->seed, "Seed for the object placement")->check(SeedValue());
   cmd->add_option("--task", args->task, "Render this task's initial scene instead of the example scene");
   cmd->add_option("--variation", args->variation, "Task variation")->check(IntegerAtLeast(0));
   cmd->add_flag("--pretty", args->pretty, "Shadows and anti-aliasing (slow on software GL)");

@@ -61,7 +61,7 @@ void AddSweepCommand(CLI::App& app) {
   cmd->add_option("--seeds", args->seeds, "Seed indices (training seeds; default: the protocol's)")
       ->check(IntegerAtLeast(1));
   cmd->add_option("--episodes", args->episodes, "Test episodes per task and setting (default: the protocol's)")
-      ->check(IntegerAtLeast(1));
+      ->check(IntegerInRange(1, kMaxEpisodes));
   cmd->add_option("--workers", args->workers, "Worker processes")->check(CLI::Range(1, 256));
   cmd->add_option("--shard", args->shard, "Run shard I of N (I/N); shards write separate files that merge");
   cmd->add_flag("--registered-only", args->registered_only,

@@ -32,6 +32,9 @@ void RunTables(const TablesArgs& args) {
   o.reference = args.reference == "paper";
   const benchmark::RecordSet set = benchmark::ReadRecords(args.paths);
   for (const std::string& w : set.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : results::CompletenessWarnings(set.records)) {
+    std::fprintf(stderr, "warning: incomplete: %s\n", w.c_str());
+  }
   const std::string text = results::RenderTables(set.records, o);
   if (args.out.empty()) {
     // `mjbench tables DIR > FILE` on a full disk must fail too, not exit 0 with half a table.

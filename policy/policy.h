@@ -40,6 +40,15 @@ struct TaskDescription {
   std::vector<planner::KeyframeAction> expert_keyframes;
 };
 
+// What the runner will give a policy to observe, checked against what the policy needs before
+// its first episode (Policy::Incompatibility).
+struct ObservationSpec {
+  std::vector<std::string> cameras;  // in observation order
+  int image_width = 128;
+  int image_height = 128;
+  std::vector<std::string> observation;  // what each camera renders: rgb, depth, point_cloud, mask
+};
+
 // String options of a policy (`--policy-opt k=v`), with typed reads that name the bad value.
 class PolicyOptions {
  public:
@@ -77,6 +86,14 @@ class Policy {
   // What the policy is beyond its options (a learned one: its checkpoint's switches, nfe), copied
   // into every record's policy_settings; not part of the record key.
   virtual std::map<std::string, std::string> settings() const { return {}; }
+
+  // "" when observations as `spec` describes serve the policy; otherwise why not, in one line
+  // (a learned policy: a camera or an image size its checkpoint was not trained on). The runner
+  // asks before the first episode and refuses the evaluation instead of failing every episode.
+  virtual std::string Incompatibility(const ObservationSpec& spec) const {
+    (void)spec;
+    return "";
+  }
 
   virtual void Reset(const TaskDescription& task) = 0;
   virtual planner::KeyframeAction Act(const sim::Observation& observation) = 0;

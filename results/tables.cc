@@ -640,6 +640,57 @@ std::string RenderTable(const Table& t, Format format) {
   return out.str();
 }
 
+std::vector<std::string> CompletenessWarnings(const std::vector<EpisodeRecord>& records) {
+  struct Group {
+    std::set<std::string> tasks, settings;
+    std::map<std::string, int> episodes;  // "task" or "task/setting" -> records
+  };
+  std::map<std::pair<std::string, std::string>, Group> groups;  // (protocol, row label)
+  for (const EpisodeRecord& r : records) {
+    Group& g = groups[{r.protocol, RowLabel(r)}];
+    g.tasks.insert(r.task);
+    g.settings.insert(r.setting);
+    ++g.episodes[r.setting.empty() ? r.task : r.task + "/" + r.setting];
+  }
+  const std::vector<std::string> builtin = benchmark::BuiltinProtocolNames();
+  std::vector<std::string> warnings;
+  auto list = [](const std::vector<std::string>& items) {
+    std::string out;
+    for (size_t i = 0; i < items.size() && i < 8; ++i) out += (i ? ", " : "") + items[i];
+    if (items.size() > 8) out += ", ... (" + std::to_string(items.size() - 8) + " more)";
+    return out;
+  };
+  for (const auto& [id, g] : groups) {
+    const std::string who = "protocol " + id.first + ", " + id.second + ": ";
+    if (std::find(builtin.begin(), builtin.end(), id.first) != builtin.end()) {
+      const benchmark::Protocol p = benchmark::LoadProtocol(id.first);
+      std::vector<std::string> missing_tasks, missing_settings;
+      for (const std::string& t : p.tasks) {
+        if (!g.tasks.count(t)) missing_tasks.push_back(t);
+      }
+      for (const benchmark::Setting& s : p.settings) {
+        if (!g.settings.count(s.name)) missing_settings.push_back(s.name.empty() ? "(none)" : s.name);
+      }
+      if (!missing_tasks.empty()) {
+        warnings.push_back(who + "records of " + std::to_string(p.tasks.size() - missing_tasks.size()) + " of its " +
+                           std::to_string(p.tasks.size()) + " tasks (missing " + list(missing_tasks) +
+                           "): its averages are over the tasks present");
+      }
+      if (!missing_settings.empty()) {
+        warnings.push_back(who + "no records of setting(s) " + list(missing_settings));
+      }
+    }
+    const auto [fewest, most] = std::minmax_element(g.episodes.begin(), g.episodes.end(),
+                                                    [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (fewest->second != most->second) {
+      warnings.push_back(who + "episodes per task differ, from " + std::to_string(fewest->second) + " (" +
+                         fewest->first + ") to " + std::to_string(most->second) + " (" + most->first +
+                         "): the sweep looks incomplete");
+    }
+  }
+  return warnings;
+}
+
 std::string RenderTables(const std::vector<EpisodeRecord>& records, const TableOptions& o) {
   const std::vector<Table> tables = BuildTables(records, o);
   std::string out;

@@ -61,6 +61,10 @@ std::vector<Table> BuildTables(const std::vector<benchmark::EpisodeRecord>& reco
 std::string RenderTable(const Table& table, Format format);
 // Text made safe inside HTML or SVG (XML) markup.
 std::string EscapeHtml(const std::string& text);
+// What makes the tables of these records an incomplete sweep, one line each, per protocol and
+// row: a built-in protocol's tasks or settings without records (averages then run over the tasks
+// present), and tasks with fewer episodes than others.
+std::vector<std::string> CompletenessWarnings(const std::vector<benchmark::EpisodeRecord>& records);
 // Every table of the layout, rendered and separated by blank lines.
 std::string RenderTables(const std::vector<benchmark::EpisodeRecord>& records, const TableOptions& options);
 

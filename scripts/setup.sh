@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang-14 libclang-rt-14-dev
   libmujoco-dev libosmesa6-dev
   libeigen3-dev liburdfdom-dev libassimp-dev libpng-dev
   libompl-dev libfcl-dev libboost-dev

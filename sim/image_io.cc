@@ -1,8 +1,10 @@
 #include "sim/image_io.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 
@@ -35,6 +37,12 @@ void WritePng(const std::string& path, int width, int height, int color_type, in
   png_write_image(png, const_cast<png_bytepp>(rows.data()));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
+  // The last buffered bytes reach the file only at fclose: a full disk shows there.
+  FILE* f = file.release();
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) {
+    throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno ? errno : EIO));
+  }
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #include "sim/urdf_import.h"
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 #include <stdexcept>
 
 #include <assimp/postprocess.h>
@@ -29,6 +31,8 @@ std::string ResolveMeshPath(const std::string& filename, const fs::path& urdf_di
 
 // Flattens every mesh of a file (node transforms applied) into one triangle mesh.
 Mesh LoadMeshFile(const std::string& path, const Vec3& scale, const std::string& name) {
+  // A device or pipe (/dev/zero, a FIFO) would never end or block the import.
+  if (!fs::is_regular_file(path)) throw std::runtime_error("mesh '" + path + "' is not a readable file");
   Assimp::Importer importer;
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices);
@@ -56,12 +60,12 @@ Mesh LoadMeshFile(const std::string& path, const Vec3& scale, const std::string&
 
 class Importer {
  public:
-  Importer(const std::string& path, const RobotImportOptions& options)
-      : path_(path), dir_(fs::path(path).parent_path()), options_(options) {}
+  // `path` names the URDF in errors; mesh file names resolve against `dir`.
+  Importer(const std::string& path, const fs::path& dir, const RobotImportOptions& options)
+      : path_(path), dir_(dir), options_(options) {}
 
-  ImportedRobot Run() {
-    if (!fs::exists(path_)) throw std::runtime_error("URDF file '" + path_ + "' does not exist");
-    urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path_);
+  ImportedRobot Run(const std::string& xml) {
+    urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
     if (!model) throw std::runtime_error("URDF file '" + path_ + "' could not be parsed (see urdfdom's message above)");
     urdf::LinkConstSharedPtr root = model->getRoot();
     if (!root) throw std::runtime_error("URDF file '" + path_ + "' has no root link");
@@ -121,6 +125,8 @@ class Importer {
   }
 
   Body MakeBody(const urdf::Link& link, const urdf::Joint* parent_joint) {
+    // urdfdom takes <link> without a name; MuJoCo bodies, servos and the tool are found by name.
+    if (link.name.empty()) throw std::runtime_error("URDF file '" + path_ + "': a link has no name");
     const bool touched_before = touches_fixtures_;
     if (link.name == options_.fixture_contact_subtree) touches_fixtures_ = true;
     Body body;
@@ -208,6 +214,8 @@ class Importer {
 
   void AddJoint(const urdf::Joint& j, Body& body) {
     if (j.type == urdf::Joint::FIXED) return;
+    if (j.name.empty())
+      throw std::runtime_error("URDF file '" + path_ + "': a joint of link '" + body.name + "' has no name");
     RobotJoint info;
     info.name = j.name;
     info.child_link = j.child_link_name;
@@ -293,7 +301,17 @@ class Importer {
 }  // namespace
 
 ImportedRobot ImportUrdf(const std::string& urdf_path, const RobotImportOptions& options) {
-  return Importer(urdf_path, options).Run();
+  if (!fs::exists(urdf_path)) throw std::runtime_error("URDF file '" + urdf_path + "' does not exist");
+  std::ifstream in(urdf_path, std::ios::binary);
+  std::ostringstream xml;
+  xml << in.rdbuf();
+  if (!in) throw std::runtime_error("URDF file '" + urdf_path + "' cannot be read");
+  return Importer(urdf_path, fs::path(urdf_path).parent_path(), options).Run(xml.str());
+}
+
+ImportedRobot ImportUrdfString(const std::string& urdf_xml, const std::string& mesh_dir, const std::string& name,
+                               const RobotImportOptions& options) {
+  return Importer(name, mesh_dir, options).Run(urdf_xml);
 }
 
 }  // namespace mjbench::sim

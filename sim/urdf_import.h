@@ -73,5 +73,9 @@ struct ImportedRobot {
 // Throws std::runtime_error naming the file and the problem (unreadable, unsupported joint type,
 // missing mesh, unknown tool link).
 ImportedRobot ImportUrdf(const std::string& urdf_path, const RobotImportOptions& options = {});
+// The same import from a URDF's text: mesh file names resolve against `mesh_dir`, and `name` stands
+// for the file in errors.
+ImportedRobot ImportUrdfString(const std::string& urdf_xml, const std::string& mesh_dir, const std::string& name,
+                               const RobotImportOptions& options = {});
 
 }  // namespace mjbench::sim

@@ -434,9 +434,10 @@ void WriteDemo(const std::string& path, const Demo& demo) {
   results::WriteFileAtomically(path, image);
 }
 
-Demo ReadDemo(const std::string& path) {
-  Quiet();
-  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "cannot open '" + path + "' as HDF5");
+namespace {
+
+// Reads an open demo file; `path` names it in every error.
+Demo ReadDemoFile(hid_t file, const std::string& path) {
   Demo d;
   d.task = ReadString(file, "", "task", path);
   d.split = ReadString(file, "", "split", path);
@@ -451,7 +452,11 @@ Demo ReadDemo(const std::string& path) {
   const auto actions = Read<double>(file, "actions", {kAny, 9}, &dims, path);
   const int64_t K = static_cast<int64_t>(dims[0]);
   for (int64_t i = 0; i < K; ++i) {
-    d.actions.push_back(planner::KeyframeAction::FromVector(std::span<const double>(&actions[9 * i], 9)));
+    try {
+      d.actions.push_back(planner::KeyframeAction::FromVector(std::span<const double>(&actions[9 * i], 9)));
+    } catch (const planner::InvalidActionError& e) {  // a zero or non-finite quaternion
+      throw std::runtime_error("'" + path + "': dataset 'actions' row " + std::to_string(i) + ": " + e.what());
+    }
   }
   // K actions, K+1 keyframe observations: every keyframe dataset has K+1 rows.
   const int64_t frames = K + 1;
@@ -517,6 +522,26 @@ Demo ReadDemo(const std::string& path) {
     }
   }
   return d;
+}
+
+}  // namespace
+
+Demo ReadDemo(const std::string& path) {
+  Quiet();
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "cannot open '" + path + "' as HDF5");
+  return ReadDemoFile(file, path);
+}
+
+Demo ReadDemoImage(const std::string& image, const std::string& name) {
+  Quiet();
+  // Without an image the core driver would open `name` on disk.
+  if (image.empty()) throw std::runtime_error("cannot open '" + name + "' as HDF5: the file is empty");
+  // HDF5's core driver on a copy of the image: nothing is read from or written to disk.
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access properties");
+  Check(H5Pset_fapl_core(fapl, size_t{1} << 20, /*backing_store=*/0), "in-memory HDF5 driver");
+  Check(H5Pset_file_image(fapl, const_cast<char*>(image.data()), image.size()), "'" + name + "': file image");
+  Handle file(H5Fopen(name.c_str(), H5F_ACC_RDONLY, fapl), H5Fclose, "cannot open '" + name + "' as HDF5");
+  return ReadDemoFile(file, name);
 }
 
 std::vector<int> DiscoverKeyframes(const std::vector<sim::LowDimState>& dense) {

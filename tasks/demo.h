@@ -48,6 +48,9 @@ struct Demo {
 void WriteDemo(const std::string& path, const Demo& demo);
 // Throws std::runtime_error naming the file and the missing or malformed dataset.
 Demo ReadDemo(const std::string& path);
+// The same reader on a file's bytes in memory (an HDF5 file image); `name` stands for the file in
+// errors. Nothing touches the disk.
+Demo ReadDemoImage(const std::string& image, const std::string& name);
 
 // PerAct's heuristic keyframe discovery: gripper state changes, the last step, and "stopped"
 // steps (all joint velocities within 0.1 rad/s, gripper unchanged over i-2..i+1, not the

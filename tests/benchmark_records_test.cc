@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "benchmark/checkpoint_hash.h"
 #include "benchmark/gif.h"
 #include "benchmark/record.h"
 
@@ -199,6 +200,29 @@ TEST(RecordTest, NumberOverflowInALineIsACorruptLine) {
   EXPECT_NE(set.warnings[0].find(RecordsFileName(0, 1) + ":2: corrupt record skipped"), std::string::npos)
       << set.warnings[0];
   fs::remove_all(dir);
+}
+
+// One line as ReadRecords reads it (the fuzz target's entry point, fuzz/record_fuzz.cc): a record
+// round trips, and every kind of corrupt line is std::invalid_argument, never a JSON exception.
+TEST(RecordTest, ParseRecordLineReadsALineOrSaysWhatIsWrong) {
+  const EpisodeRecord r = Sample(2);
+  const std::string line = SerializeRecord(r);
+  EXPECT_EQ(SerializeRecord(ParseRecordLine(line.substr(0, line.size() - 1))), line);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"{\"episode\": 1e400}", "number overflow"},
+      {"{\"method\": ", "parse error"},
+      {"[1, 2]", "must be a JSON object"},
+      {"{\"method\": 5}", "method"},
+  };
+  for (const auto& [text, fragment] : bad) {
+    try {
+      ParseRecordLine(text);
+      ADD_FAILURE() << text << " was read";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << text << ": " << e.what();
+      EXPECT_EQ(std::string(e.what()).find("[json.exception"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(RecordTest, CorruptLineIsReportedWithItsNumberAndSkipped) {

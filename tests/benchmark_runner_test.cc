@@ -2,6 +2,7 @@
 // throws, returns NaN or overruns its time fails only its episode, with the reason recorded.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -175,6 +176,41 @@ TEST_F(RunnerTest, VideoIsAGifNamedByEpisodeAndOutcome) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir_ + "/videos")) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1);
+}
+
+// A policy that cannot use the evaluation's observations stops the run at its first episode
+// (SetupError, which a sweep reports and stops on) with the policy's reason, no record made.
+class NeedsWrist : public Misbehaving {
+ public:
+  NeedsWrist() : Misbehaving("") {}
+  std::string Incompatibility(const policy::ObservationSpec& spec) const override {
+    if (std::find(spec.cameras.begin(), spec.cameras.end(), "wrist") == spec.cameras.end()) {
+      return "needs_wrist: reads the wrist camera";
+    }
+    return spec.image_width == 32 ? "" : "needs_wrist: trained on 32x32";
+  }
+};
+
+TEST_F(RunnerTest, IncompatiblePolicyIsRefusedBeforeItsFirstEpisode) {
+  policy::RegisterPolicy(
+      {"needs_wrist", "test policy", {}, [](const policy::PolicyConfig&) { return std::make_unique<NeedsWrist>(); }});
+  auto expect_refused = [&](const RunnerOptions& o, const std::string& reason) {
+    EpisodeRunner runner(o);
+    try {
+      runner.Run(Spec(0));
+      ADD_FAILURE() << "ran an episode";
+    } catch (const SetupError& e) {
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  };
+  RunnerOptions o = Options("needs_wrist");
+  expect_refused(o, "reads the wrist camera");
+  o.cameras = {"front", "wrist"};
+  o.image_size = 64;
+  expect_refused(o, "trained on 32x32");
+  o.image_size = 32;
+  EpisodeRunner runner(o);
+  EXPECT_EQ(runner.Run(Spec(0)).failure, Failure::kMaxSteps);
 }
 
 TEST_F(RunnerTest, UnknownPolicyOrOptionFailsAtConstruction) {

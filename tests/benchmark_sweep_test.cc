@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include "benchmark/checkpoint_hash.h"
 #include "benchmark/record.h"
 
 namespace mjbench::benchmark {

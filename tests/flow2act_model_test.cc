@@ -14,7 +14,10 @@
 #include "policy/flow2act/meanflow.h"
 #include "policy/flow2act/points.h"
 #include "policy/flow2act/radio.h"
+#include "policy/flow2act/register.h"
+#include "policy/flow2act/safetensors.h"
 #include "policy/flow2act/trainer.h"
+#include "policy/registry.h"
 #include "sim/renderer.h"
 #include "tasks/demo.h"
 #include "tasks/registry.h"
@@ -363,6 +366,28 @@ TEST(Flow2ActTraining, SaveLoadGivesIdenticalOutputsAndResumeIsBitIdentical) {
 
 // --- (h) bad files and configs ---------------------------------------------------------------------
 
+// A checkpoint evaluated on observations it was not trained on is refused before the first
+// episode (the runner asks Incompatibility), naming what differs, instead of failing every episode.
+TEST(Flow2ActErrors, PolicyNamesObservationsItWasNotTrainedOn) {
+  Flow2ActConfig config = TinyConfig();
+  const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+  const std::string dir = TempDir("compat");
+  Checkpoint meta = NewRunMeta(config, demos, 1);
+  Flow2ActNet net = MakeNetwork(meta), ema = MakeNetwork(meta);
+  SaveCheckpoint(dir + "/good.pt", meta, net, ema, nullptr);
+  RegisterFlow2ActPolicies();
+  const std::unique_ptr<policy::Policy> p = policy::MakePolicy("flow2act", {{}, dir + "/good.pt"});
+  const std::vector<std::string> cameras = config.model.cameras;
+  const int size = config.model.image_size;
+  EXPECT_EQ(p->Incompatibility({cameras, size, size, {"rgb", "depth", "point_cloud"}}), "");
+  const std::string wrist = p->Incompatibility({{"wrist"}, size, size, {"rgb", "point_cloud"}});
+  EXPECT_NE(wrist.find("camera '" + cameras[0] + "'"), std::string::npos) << wrist;
+  const std::string small = p->Incompatibility({cameras, 64, 64, {"rgb", "point_cloud"}});
+  EXPECT_NE(small.find("trained on " + std::to_string(size) + "x" + std::to_string(size)), std::string::npos) << small;
+  const std::string no_cloud = p->Incompatibility({cameras, size, size, {"rgb", "depth"}});
+  EXPECT_NE(no_cloud.find("needs 'point_cloud'"), std::string::npos) << no_cloud;
+}
+
 TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
   Flow2ActConfig config = TinyConfig();
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
@@ -389,6 +414,29 @@ TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
   }
   expect_error(dir + "/truncated.pt", "not a readable");
   expect_error(dir + "/garbage.pt", "not a readable");
+  // The in-memory reader (fuzz/checkpoint_fuzz.cc's entry point) is the same code on the bytes.
+  {
+    std::ifstream in(dir + "/good.pt", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const LoadedCheckpoint memory = LoadCheckpointBytes(bytes, "memory.pt");
+    EXPECT_EQ(memory.meta.vocab.words, meta.vocab.words);
+    EXPECT_EQ(memory.meta.step, meta.step);
+    EXPECT_TRUE(torch::equal(memory.model->parameters()[0], net->parameters()[0]));
+    try {
+      LoadCheckpointBytes(bytes.substr(0, bytes.size() / 2), "memory.pt");
+      ADD_FAILURE() << "read a truncated checkpoint";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("checkpoint 'memory.pt': not a readable"), std::string::npos) << e.what();
+    }
+  }
+  // An archive whose pickle makes libtorch's unpickler throw std::out_of_range (found by
+  // fuzz/checkpoint_fuzz.cc; it escaped LoadCheckpoint, which caught c10::Error only).
+  {
+    const std::string crash =
+        std::string(MJBENCH_SOURCE_DIR) + "/fuzz/corpus/checkpoint/crash_unpickler_out_of_range.pt";
+    ASSERT_TRUE(fs::exists(crash)) << crash;
+    expect_error(crash, "not a readable libtorch archive");
+  }
   // A network whose config differs from the weights: names the tensor and both shapes.
   Checkpoint wider = meta;
   wider.config.model.d_model = 96;
@@ -444,6 +492,30 @@ TEST(Flow2ActErrors, CorruptOrMismatchedCheckpointsAreClearErrors) {
     ADD_FAILURE();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'beta'"), std::string::npos) << e.what();
+  }
+}
+
+// The safetensors header reader without libtorch (safetensors_header.h, fuzz/safetensors_fuzz.cc's
+// entry point) on a file's bytes gives the header ReadSafetensorsHeader reads from the file.
+TEST(Flow2ActErrors, SafetensorsHeaderFromBytesIsTheFilesHeader) {
+  const std::string dir = TempDir("safetensors");
+  const std::string path = dir + "/w.safetensors";
+  WriteSafetensors(path, {{"a", torch::ones({2, 3})}, {"b", torch::zeros({4}, torch::kInt64)}}, {{"k", "v"}});
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const SafetensorsHeader file = ReadSafetensorsHeader(path);
+  const SafetensorsHeader memory = ParseSafetensorsHeader(bytes, "memory.safetensors");
+  EXPECT_EQ(memory.data_offset, file.data_offset);
+  EXPECT_EQ(memory.data_size, file.data_size);
+  EXPECT_EQ(memory.metadata, file.metadata);
+  ASSERT_EQ(memory.tensors.size(), 2u);
+  EXPECT_EQ(memory.tensors.at("b").begin, file.tensors.at("b").begin);
+  EXPECT_EQ(memory.tensors.at("a").shape, (std::vector<int64_t>{2, 3}));
+  try {
+    ParseSafetensorsHeader(bytes.substr(0, 12), "memory.safetensors");
+    ADD_FAILURE() << "parsed a truncated header";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'memory.safetensors': truncated"), std::string::npos) << e.what();
   }
 }
 

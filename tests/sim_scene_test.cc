@@ -1,6 +1,7 @@
 // Scene composition, URDF import and the robot's kinematics and control.
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include "sim/random.h"
 #include "sim/scene.h"
 #include "sim/simulation.h"
+#include "sim/urdf_import.h"
 
 namespace mjbench::sim {
 namespace {
@@ -147,6 +149,47 @@ TEST(SceneTest, BadInputsGiveClearErrors) {
   SceneBuilder builder;
   auto scene = builder.Build();
   EXPECT_THROW(scene->CameraId("nose"), std::invalid_argument);
+}
+
+// The import from a string (the fuzz target's entry point, fuzz/urdf_import_fuzz.cc) is the file's
+// import on its text; a mesh that is a device or a folder is refused instead of read forever.
+TEST(SceneTest, UrdfFromAStringImportsLikeTheFile) {
+  const std::string path = std::string(MJBENCH_TEST_DATA) + "/three_link_arm.urdf";
+  std::ifstream in(path, std::ios::binary);
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const ImportedRobot file = ImportUrdf(path);
+  const ImportedRobot text = ImportUrdfString(xml, MJBENCH_TEST_DATA, "memory.urdf");
+  EXPECT_EQ(text.links, file.links);
+  EXPECT_EQ(text.tool_link, file.tool_link);
+  ASSERT_EQ(text.joints.size(), file.joints.size());
+  for (size_t i = 0; i < file.joints.size(); ++i) EXPECT_EQ(text.joints[i].upper, file.joints[i].upper);
+  EXPECT_EQ(text.actuators.size(), file.actuators.size());
+  EXPECT_EQ(text.collision_shapes.size(), file.collision_shapes.size());
+  for (const std::string mesh : {"/dev/zero", "/tmp"}) {
+    const std::string urdf = "<robot name=\"m\"><link name=\"a\"><visual><geometry><mesh filename=\"" + mesh +
+                             "\"/></geometry></visual></link></robot>";
+    try {
+      ImportUrdfString(urdf, "/", "mesh.urdf");
+      ADD_FAILURE() << "imported a mesh from " << mesh;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("mesh '" + mesh + "' is not a readable file"), std::string::npos)
+          << e.what();
+    }
+  }
+  // A link without a name (urdfdom takes it; found by fuzz/urdf_import_fuzz.cc: the import made an
+  // unnamed body and tool).
+  try {
+    ImportUrdfString("<robot name=\"one\"><link nameo=\"only\"/></robot>", "/", "unnamed.urdf");
+    ADD_FAILURE() << "imported an unnamed link";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'unnamed.urdf': a link has no name"), std::string::npos) << e.what();
+  }
+  try {
+    ImportUrdfString("<robot", "/", "broken.urdf");
+    ADD_FAILURE() << "imported a broken URDF";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'broken.urdf' could not be parsed"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SceneTest, MujocoErrorsBecomeExceptions) {

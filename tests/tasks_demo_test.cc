@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include <gtest/gtest.h>
@@ -134,6 +135,31 @@ void ExpectReadError(const std::string& path, const std::vector<std::string>& fr
   std::filesystem::remove(path);
 }
 
+// The in-memory reader (the fuzz target's entry point, fuzz/demo_fuzz.cc) is ReadDemo's code on a
+// file image: the same demo, errors naming the given name, and an empty image never opens a file.
+TEST(DemoTest, FileImageReadsLikeTheFile) {
+  const Demo file = ReadDemo(SmallDemoFile());
+  std::ifstream in(SmallDemoFile(), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Demo image = ReadDemoImage(bytes, "memory.h5");
+  EXPECT_EQ(image.task, file.task);
+  EXPECT_EQ(image.seed, file.seed);
+  EXPECT_EQ(image.instructions, file.instructions);
+  ASSERT_EQ(image.keyframes.size(), file.keyframes.size());
+  ASSERT_EQ(image.keyframes[0].cameras.size(), file.keyframes[0].cameras.size());
+  EXPECT_EQ(image.keyframes[0].cameras[0].rgb, file.keyframes[0].cameras[0].rgb);
+  EXPECT_EQ(image.keyframe_ticks, file.keyframe_ticks);
+  for (const std::string& bad : {std::string(), bytes.substr(0, bytes.size() / 2), std::string("not hdf5")}) {
+    try {
+      ReadDemoImage(bad, SmallDemoFile());  // a name that exists on disk: it must not be opened
+      ADD_FAILURE() << "read an image of " << bad.size() << " bytes";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(SmallDemoFile()), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+  }
+}
+
 // Every dataset is checked before it is read: one with another shape used to be read past the end
 // of the buffers sized from the others (ASan: heap-buffer-overflow), or copied in part.
 TEST(DemoTest, DatasetsOfAnotherShapeOrTypeAreClearErrors) {
@@ -188,6 +214,10 @@ TEST(DemoTest, DatasetsOfAnotherShapeOrTypeAreClearErrors) {
                   {"dataset 'keyframes/front/rgb'", "has type uint16, expected uint8"});
   ExpectReadError(WithDataset("type_ticks", "dense/keyframe_ticks", H5T_NATIVE_DOUBLE, {k}),
                   {"dataset 'dense/keyframe_ticks'", "has type float64, expected int32"});
+  // An action whose quaternion is zero (found by fuzz/demo_fuzz.cc: planner's InvalidActionError
+  // escaped the reader without the file's name).
+  ExpectReadError(WithDataset("zero_quaternion", "actions", H5T_NATIVE_DOUBLE, {k, 9}),
+                  {"dataset 'actions' row 0", "quaternion (0, 0, 0, 0)"});
   // A keyframe tick outside the dense rows.
   {
     const std::string path = TempPath("tick_range.h5");

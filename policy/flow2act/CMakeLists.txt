@@ -14,7 +14,7 @@ endfunction()
 # Pieces that depend on nothing else of the project (each testable alone).
 flow2act_torch_library(flow2act_ssd ssd.cc)
 flow2act_torch_library(flow2act_meanflow meanflow.cc)
-flow2act_torch_library(flow2act_radio radio.cc safetensors.cc)
+flow2act_torch_library(flow2act_radio radio.cc safetensors.cc safetensors_header.cc)
 
 # The policy: model, inputs, backbone, training, checkpoints and the registered flow2act/flowmatch policies.
 flow2act_torch_library(mjbench_flow2act

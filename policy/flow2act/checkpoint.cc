@@ -65,6 +65,13 @@ std::string ReadString(torch::serialize::InputArchive& a, const std::string& key
   return v.toStringRef();
 }
 
+// The first line of an exception's message (c10::Error's carry a backtrace).
+std::string FirstLine(const std::exception& e) {
+  const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
+  const std::string m = c10_error ? c10_error->what_without_backtrace() : e.what();
+  return m.substr(0, m.find('\n'));
+}
+
 }  // namespace
 
 int64_t BackboneDim(const ModelConfig& model) { return model.backbone == "radio" ? kRadioFeatureDim : 0; }
@@ -109,14 +116,10 @@ void SaveCheckpoint(const std::string& path, const Checkpoint& meta, Flow2ActNet
   results::WriteFileAtomically(path, bytes);
 }
 
-LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer* optimizer_out) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("checkpoint '" + path + "': no such file");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& err) {
-    throw std::runtime_error("checkpoint '" + path + "': not a readable libtorch archive (corrupt or truncated?)");
-  }
+namespace {
+
+// Reads a loaded archive; `path` names the file in every error.
+LoadedCheckpoint ReadCheckpointArchive(torch::serialize::InputArchive& archive, const std::string& path) {
   const std::string format = ReadString(archive, "format", path);
   if (format != kCheckpointFormat) {
     throw std::runtime_error("checkpoint '" + path + "': format '" + format + "', expected '" + kCheckpointFormat +
@@ -149,8 +152,44 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer
   }
   ReadModuleStrict(*out.model, m, path, "model");
   ReadModuleStrict(*out.ema, e, path, "ema");
+  return out;
+}
+
+// ReadCheckpointArchive with what libtorch throws on a malformed archive (c10::Error, and
+// std::out_of_range or std::bad_alloc from its unpickler and tensors) as one line naming the file.
+LoadedCheckpoint ReadChecked(torch::serialize::InputArchive& archive, const std::string& path) {
+  try {
+    return ReadCheckpointArchive(archive, path);
+  } catch (const std::runtime_error&) {
+    throw;  // ours, naming the file already
+  } catch (const std::exception& e) {
+    throw std::runtime_error("checkpoint '" + path + "': malformed (" + FirstLine(e) + ")");
+  }
+}
+
+}  // namespace
+
+LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer* optimizer_out) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("checkpoint '" + path + "': no such file");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const std::exception& err) {  // c10::Error, or std::out_of_range from its unpickler
+    throw std::runtime_error("checkpoint '" + path + "': not a readable libtorch archive (corrupt or truncated?)");
+  }
+  LoadedCheckpoint out = ReadChecked(archive, path);
   if (optimizer_out) LoadOptimizerState(path, *optimizer_out);
   return out;
+}
+
+LoadedCheckpoint LoadCheckpointBytes(const std::string& bytes, const std::string& name) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(bytes.data(), bytes.size());
+  } catch (const std::exception& err) {  // c10::Error, or std::out_of_range from its unpickler
+    throw std::runtime_error("checkpoint '" + name + "': not a readable libtorch archive (corrupt or truncated?)");
+  }
+  return ReadChecked(archive, name);
 }
 
 void LoadOptimizerState(const std::string& path, torch::optim::Optimizer& optimizer) {

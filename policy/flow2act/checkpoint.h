@@ -43,6 +43,9 @@ struct LoadedCheckpoint {
 // Throws std::runtime_error with one line naming the file and what is wrong: unreadable, not a
 // Flow2Act checkpoint, a missing tensor, or a tensor whose shape does not match the config.
 LoadedCheckpoint LoadCheckpoint(const std::string& path, torch::optim::Optimizer* optimizer_out = nullptr);
+// The same reader on a checkpoint file's bytes in memory, without the optimiser state; `name`
+// stands for the file in errors.
+LoadedCheckpoint LoadCheckpointBytes(const std::string& bytes, const std::string& name);
 // Reads the optimiser state of a checkpoint into an optimiser built over `model`'s parameters.
 void LoadOptimizerState(const std::string& path, torch::optim::Optimizer& optimizer);
 

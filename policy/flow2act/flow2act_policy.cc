@@ -15,6 +15,12 @@
 namespace mjbench::flow2act {
 namespace {
 
+std::string List(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ",") + item;
+  return out.empty() ? "none" : out;
+}
+
 class Flow2ActPolicy : public policy::Policy {
  public:
   Flow2ActPolicy(std::string name, const policy::PolicyConfig& config, const std::string& expected_head,
@@ -51,13 +57,32 @@ class Flow2ActPolicy : public policy::Policy {
             {"trained_tasks", meta_.tasks}};
   }
 
-  void Reset(const policy::TaskDescription& task) override {
-    for (const std::string& cam : meta_.config.model.cameras) {
-      if (std::find(task.cameras.begin(), task.cameras.end(), cam) == task.cameras.end()) {
-        throw std::invalid_argument(name_ + ": the model reads camera '" + cam +
-                                    "', which the protocol does not render");
+  std::string Incompatibility(const policy::ObservationSpec& spec) const override {
+    const ModelConfig& m = meta_.config.model;
+    for (const std::string& cam : m.cameras) {
+      if (std::find(spec.cameras.begin(), spec.cameras.end(), cam) == spec.cameras.end()) {
+        return name_ + ": the checkpoint reads camera '" + cam + "', which the evaluation does not render (cameras " +
+               List(spec.cameras) + ")";
       }
     }
+    if (spec.image_width != m.image_size || spec.image_height != m.image_size) {
+      return name_ + ": the checkpoint was trained on " + std::to_string(m.image_size) + "x" +
+             std::to_string(m.image_size) + " images, the evaluation renders " + std::to_string(spec.image_width) +
+             "x" + std::to_string(spec.image_height);
+    }
+    // The features are each camera's colours and its point cloud.
+    for (const char* kind : {"rgb", "point_cloud"}) {
+      if (!spec.observation.empty() &&
+          std::find(spec.observation.begin(), spec.observation.end(), kind) == spec.observation.end()) {
+        return name_ + ": needs '" + kind + "' observations; the evaluation renders " + List(spec.observation);
+      }
+    }
+    return "";
+  }
+
+  void Reset(const policy::TaskDescription& task) override {
+    const std::string incompatible = Incompatibility({task.cameras, task.image_width, task.image_height, {}});
+    if (!incompatible.empty()) throw std::invalid_argument(incompatible);
     instructions_ = task.instructions.empty() ? std::vector<std::string>{task.instruction} : task.instructions;
     poses_.clear();
     episode_seed_ = sim::SplitMix64(task.episode_seed ^ sim::SplitMix64(seed_ + 1000003ULL * task.seed_index));

@@ -20,23 +20,9 @@
 #include <string>
 #include <vector>
 
+#include "policy/flow2act/safetensors_header.h"
+
 namespace mjbench::flow2act {
-
-// One header entry, as stored (offsets relative to the data section).
-struct SafetensorsEntry {
-  std::string dtype;           // "F32", "BF16", ...
-  std::vector<int64_t> shape;  // [] for a scalar
-  uint64_t begin = 0;
-  uint64_t end = 0;
-};
-
-// The parsed and validated header of a file, without the data.
-struct SafetensorsHeader {
-  std::map<std::string, SafetensorsEntry> tensors;
-  std::map<std::string, std::string> metadata;
-  uint64_t data_offset = 0;  // where the data section starts in the file (8 + N)
-  uint64_t data_size = 0;    // its length in bytes
-};
 
 // Reads every tensor (F64, F32, F16, BF16, I64, I32, I16, I8, U8, BOOL) into a CPU tensor of that
 // dtype. `metadata`, when given, receives the "__metadata__" map (empty when the file has none).

@@ -1,0 +1,1 @@
+<robot name="one"><link nameo="only"/></robot>

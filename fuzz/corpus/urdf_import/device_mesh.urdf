@@ -1,0 +1,1 @@
+<robot name="m"><link name="a"><visual><geometry><mesh filename="/dev/zero"/></geometry></visual></link></robot>
