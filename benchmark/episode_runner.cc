@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "benchmark/checkpoint_hash.h"
-#include "benchmark/gif.h"
+#include "benchmark/video.h"
 #include "perturbations/factor.h"
 #include "sim/mujoco_guard.h"
 #include "sim/observation.h"
@@ -176,7 +176,7 @@ struct EpisodeRunner::World {
   std::string task;
   std::unique_ptr<tasks::TaskWorld> world;
   std::unique_ptr<sim::Renderer> observer;  // the protocol's cameras (null if the policy takes no images)
-  std::unique_ptr<sim::Renderer> video;     // front RGB for GIFs (null without --video)
+  std::unique_ptr<sim::Renderer> video;     // RGB of the video cameras (null without --video)
   std::vector<std::string> perturbations;   // the factors the world's modifiers apply
   bool scene_additions = false;             // built with factors that add bodies (distractors)
 };
@@ -223,9 +223,9 @@ EpisodeRunner::World& EpisodeRunner::WorldFor(const EpisodeSpec& spec) {
       ro.mask = has("mask");
       w->observer = std::make_unique<sim::Renderer>(w->world->scene(), ro);
     }
-    if (options_.video) {
+    if (options_.video != VideoEpisodes::kNone) {
       sim::RenderOptions ro;
-      ro.cameras = {"front"};
+      ro.cameras = options_.video_cameras;
       ro.depth = ro.mask = ro.point_cloud = false;
       w->video = std::make_unique<sim::Renderer>(w->world->scene(), ro);
     }
@@ -270,6 +270,10 @@ struct EpisodeRunner::Episode {
   Episode(EpisodeRunner& runner, const EpisodeSpec& spec, World& w, EpisodeRecord& record)
       : runner(runner), options(runner.options_), spec(spec), w(w), world(*w.world), r(record), policy(runner.policy_) {
     r.policy_settings = policy->settings();
+  }
+  // The video's tick observer points into this episode: it must not outlive it (SetupError).
+  ~Episode() {
+    if (w.video) world.set_tick_observer({});
   }
 
   void Fail(Failure reason, const std::string& detail) {
@@ -358,18 +362,47 @@ struct EpisodeRunner::Episode {
     return d;
   }
 
-  // With --video: a GIF of the front camera, one frame now and one at every control tick.
+  // With --video: the video cameras side by side (benchmark/video.h), one frame now and one at
+  // every control tick, at the control rate, into a partial file of this process; the first
+  // frame of the first camera is also the episode's thumbnail. A video that cannot be written is
+  // noted in the record's failure detail, never the episode's failure.
   void StartVideo() {
     if (!w.video) return;
-    std::filesystem::create_directories(options.out_dir + "/videos");
-    gif_partial = options.out_dir + "/videos/.partial-" + std::to_string(::getpid()) + ".gif";
-    gif = std::make_unique<GifWriter>(gif_partial, options.image_size, options.image_size, 5);
-    sim::Renderer* video = w.video.get();
-    GifWriter* g = gif.get();
-    tasks::TaskWorld* tw = &world;
-    auto frame = [video, g, tw] { g->AddFrame(video->RenderCamera(tw->sim().data(), "front").rgb); };
-    frame();
-    world.set_tick_observer([frame](const sim::Simulation&) { frame(); });
+    const std::string dir = options.out_dir + "/videos";
+    try {
+      std::filesystem::create_directories(dir);
+      const double tick_s = world.sim().timestep() * world.executor().options().tracking.control_interval_steps;
+      recording =
+          std::make_unique<EpisodeVideoWriter>(dir + "/.partial-" + std::to_string(::getpid()), options.video_cameras,
+                                               options.image_size, options.image_size, 1.0 / tick_s);
+    } catch (const std::exception& e) {
+      video_problems.push_back(e.what());
+      return;
+    }
+    const double t0 = world.sim().time();
+    // During action k (from 0) the world has taken k steps: the caption shows keyframe k + 1.
+    auto frame = [this, t0](bool initial) {
+      if (!recording) return;
+      try {
+        std::vector<sim::CameraFrame> frames;
+        std::vector<const std::vector<uint8_t>*> rgb;
+        for (const std::string& camera : options.video_cameras) {
+          frames.push_back(w.video->RenderCamera(world.sim().data(), camera));
+        }
+        for (const sim::CameraFrame& f : frames) rgb.push_back(&f.rgb);
+        if (initial) {
+          WriteRgbPng(options.out_dir + "/" + ThumbnailPath(r), frames[0].rgb, frames[0].camera.width,
+                      frames[0].camera.height);
+        }
+        recording->AddFrame(rgb, {r.instruction, initial ? 0 : world.steps_taken() + 1, options.episode_length,
+                                  world.sim().time() - t0});
+      } catch (const std::exception& e) {
+        video_problems.push_back(e.what());
+        recording.reset();  // no further frames; FinishVideo removes the partial file
+      }
+    };
+    frame(true);
+    world.set_tick_observer([frame](const sim::Simulation&) { frame(false); });
   }
 
   void ResetPolicy(const policy::TaskDescription& d) {
@@ -436,23 +469,36 @@ struct EpisodeRunner::Episode {
     }
   }
 
-  // The GIF under its final name (episode and outcome); a failure to write it goes into the detail.
+  // The video under its final name (episode and outcome), or, with --video failures, deleted after
+  // a success; a video that could not be written goes into the failure detail.
   void FinishVideo() {
-    if (!gif) return;
-    std::string name = spec.task + "_v" + std::to_string(r.variation) + "_ep" + std::to_string(spec.episode);
-    if (spec.seed_index > 0) name += "_s" + std::to_string(spec.seed_index);
-    if (!spec.setting.empty()) name += "_" + spec.setting;
-    if (spec.base_seed != 0) name += "_b" + std::to_string(spec.base_seed);
-    name += r.success ? "_success.gif" : "_fail.gif";
-    try {
-      gif->Close();
-      std::filesystem::rename(gif_partial, options.out_dir + "/videos/" + name);
-      r.video = "videos/" + name;
-    } catch (const std::exception& e) {
-      r.failure_detail += (r.failure_detail.empty() ? "" : "; ") + std::string("video not written: ") + e.what();
-    }
-    gif.reset();
+    if (!w.video) return;
     world.set_tick_observer({});
+    const std::string partial = options.out_dir + "/videos/.partial-" + std::to_string(::getpid());
+    if (recording) {
+      try {
+        recording->Close();
+        if (options.video == VideoEpisodes::kFailures && r.success) {
+          std::filesystem::remove(recording->path());
+        } else {
+          const std::string name = EpisodeMediaStem(r) + (r.success ? "_success" : "_fail") + recording->extension();
+          std::filesystem::rename(recording->path(), options.out_dir + "/videos/" + name);
+          r.video = "videos/" + name;
+        }
+      } catch (const std::exception& e) {
+        video_problems.push_back(e.what());
+      }
+      recording.reset();
+    }
+    // Whatever is left of the partial file (a video given up on) goes.
+    for (const VideoCodec& c : BrowserVideoCodecs()) {
+      std::error_code ignored;
+      std::filesystem::remove(partial + c.extension, ignored);
+    }
+    for (const std::string& problem : video_problems) {
+      r.failure_detail += (r.failure_detail.empty() ? "" : "; ") + std::string("video not written: ") + problem;
+    }
+    video_problems.clear();
   }
 
   // Steps taken, the video, and the timings (wall time since `start`).
@@ -471,9 +517,9 @@ struct EpisodeRunner::Episode {
   World& w;
   tasks::TaskWorld& world;
   EpisodeRecord& r;
-  std::shared_ptr<policy::Policy> policy;  // this episode's; an abandoned call keeps its own reference
-  std::unique_ptr<GifWriter> gif;
-  std::string gif_partial;
+  std::shared_ptr<policy::Policy> policy;         // this episode's; an abandoned call keeps its own reference
+  std::unique_ptr<EpisodeVideoWriter> recording;  // null without --video or once it failed
+  std::vector<std::string> video_problems;        // why the video or thumbnail was not written
   double policy_ms_sum = 0, planning_ms_sum = 0, render_ms_sum = 0;
   int policy_calls = 0, renders = 0, actions = 0;
 };

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "benchmark/record.h"
+#include "benchmark/video.h"
 #include "policy/registry.h"
 
 namespace mjbench::benchmark {
@@ -42,8 +43,11 @@ struct RunnerOptions {
   int image_size = 128;
   std::vector<double> scene_bounds;  // passed on to the policy
   double act_timeout_s = 60;         // per Reset/Act call; <= 0: no limit (and no helper thread)
-  bool video = false;                // GIF of the front camera at every control tick
-  std::string out_dir = ".";         // videos go to OUT/videos/
+  // --video: MP4 of the video cameras side by side at every control tick (benchmark/video.h), in
+  // OUT/videos/, with a thumbnail of every episode's first frame.
+  VideoEpisodes video = VideoEpisodes::kNone;
+  std::vector<std::string> video_cameras = {"front"};
+  std::string out_dir = ".";
 };
 
 // The set-up cannot work at all (no such policy, unreadable checkpoint, scene that does not

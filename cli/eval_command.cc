@@ -11,6 +11,7 @@
 #include "perturbations/factor.h"
 #include "perturbations/factors.h"
 #include "policy/registry.h"
+#include "results/report.h"
 #include "sim/scene.h"
 #include "tasks/registry.h"
 
@@ -52,6 +53,7 @@ void RunEval(const EvalArgs& args) {
   o.base_seed = args.seed;
   FillRunnerOptions(args.run, o.runner);
   const benchmark::SweepSummary s = benchmark::RunSweep(o);
+  results::WriteMachineFile(args.run.out);  // what `mjbench report` shows as the sweep's machine
   std::printf("eval %s with %s: %d episodes run, %d successes", args.task.c_str(), args.run.policy.c_str(), s.run,
               s.successes);
   if (s.already_done > 0) std::printf(" (%d already recorded, skipped)", s.already_done);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   mjbench::cli::AddEvalCommand(app);
   mjbench::cli::AddSweepCommand(app);
   mjbench::cli::AddTablesCommand(app);
+  mjbench::cli::AddReportCommand(app);
   mjbench::cli::AddTrainCommand(app);
   try {
     app.parse(argc, argv);

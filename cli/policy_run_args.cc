@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "policy/registry.h"
+#include "sim/scene.h"
 
 namespace mjbench::cli {
 
@@ -18,7 +19,18 @@ void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& 
   cmd->add_option("--act-timeout", args.act_timeout,
                   "Seconds a policy call may take before the episode fails (0: none)")
       ->check(FiniteAtLeast(0));
-  cmd->add_flag("--video", args.video, "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.gif (front camera)");
+  // `--video` alone means every episode, as it did when it was a flag.
+  CLI::Option* video =
+      cmd->add_option(
+             "--video", args.video,
+             "Write OUT/videos/<task>_v<var>_ep<k>_<success|fail>.mp4 (H.264) and a first-frame thumbnail "
+             "<task>_v<var>_ep<k>.png: 'all' episodes (also --video alone) or 'failures' only; no videos without it")
+          ->expected(0, 1)
+          ->default_str("all");
+  cmd->add_option("--video-cameras", args.video_cameras, "Cameras shown side by side in the videos (default: front)")
+      ->check(CLI::IsMember(sim::AllCameraNames()))
+      ->delimiter(',')
+      ->needs(video);
   cmd->add_option("--out", args.out, out_help)->required();
 }
 
@@ -32,7 +44,8 @@ void FillRunnerOptions(const PolicyRunArgs& args, benchmark::RunnerOptions& runn
   }
   runner.checkpoint = args.checkpoint;
   runner.act_timeout_s = args.act_timeout;
-  runner.video = args.video;
+  runner.video = args.video.empty() ? benchmark::VideoEpisodes::kNone : benchmark::ParseVideoEpisodes(args.video);
+  runner.video_cameras = args.video_cameras;
   runner.out_dir = args.out;
 }
 

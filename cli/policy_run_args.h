@@ -17,11 +17,13 @@ struct PolicyRunArgs {
   std::string checkpoint;
   int nfe = 0;  // > 0: the policy option nfe (flow2act, flowmatch)
   double act_timeout = 60;
-  bool video = false;
+  std::string video;  // "" (no video), "all" or "failures"
+  std::vector<std::string> video_cameras = {"front"};
   std::string out;
 };
 
-// --policy, --policy-opt, --nfe, --method, --checkpoint, --act-timeout, --video, --out.
+// --policy, --policy-opt, --nfe, --method, --checkpoint, --act-timeout, --video [all|failures],
+// --video-cameras, --out.
 void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& checkpoint_help,
                          const std::string& out_help);
 // Copies the flags into the runner's options (policy options parsed and validated here).

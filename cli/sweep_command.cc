@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/policy_run_args.h"
 #include "policy/registry.h"
+#include "results/report.h"
 
 namespace mjbench::cli {
 namespace {
@@ -34,6 +35,7 @@ void RunSweepCommand(const SweepArgs& args) {
   o.registered_only = args.registered_only;
   FillRunnerOptions(args.run, o.runner);
   const benchmark::SweepSummary s = benchmark::RunSweep(o);
+  results::WriteMachineFile(args.run.out);  // what `mjbench report` shows as the sweep's machine
   std::printf("%s with %s (shard %s): %d episodes planned, %d already recorded, %d run, %d successes, %.1f s\n",
               o.protocol.name.c_str(), args.run.policy.c_str(), args.shard.c_str(), s.planned, s.already_done, s.run,
               s.successes, s.wall_s);

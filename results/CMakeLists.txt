@@ -1,6 +1,8 @@
-# results library: tables (Markdown, LaTeX, CSV, HTML) and SVG plots regenerated from records.
+# results library: tables (Markdown, LaTeX, CSV, HTML), SVG plots and static HTML reports
+# regenerated from records.
 add_library(mjbench_results
   plots.cc
+  report.cc
   tables.cc)
 target_include_directories(mjbench_results PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mjbench_results PRIVATE MJBENCH_RESULTS_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

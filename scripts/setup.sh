@@ -11,7 +11,8 @@ packages=(
   libompl-dev libfcl-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   libhdf5-dev libtorch-dev libopenblas0-pthread
-  libopencv-core-dev libopencv-imgproc-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -21,7 +21,20 @@ mjbench_test(planner_test planner_test.cc mjbench_planner)
 mjbench_test(benchmark_records_test benchmark_records_test.cc mjbench_benchmark)
 mjbench_test(benchmark_protocol_test benchmark_protocol_test.cc mjbench_benchmark)
 mjbench_test(benchmark_runner_test benchmark_runner_test.cc mjbench_benchmark)
+mjbench_test(benchmark_video_test benchmark_video_test.cc mjbench_benchmark)
+# The video tests read the videos back with OpenCV (found in benchmark/CMakeLists.txt).
+foreach(target benchmark_runner_test benchmark_video_test)
+  target_include_directories(${target} SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+  target_link_libraries(${target} PRIVATE ${OPENCV_VIDEOIO_LIBRARY} ${OPENCV_IMGCODECS_LIBRARY}
+                                          ${OPENCV_IMGPROC_LIBRARY} ${OPENCV_CORE_LIBRARY})
+endforeach()
 mjbench_test(benchmark_tables_test benchmark_tables_test.cc mjbench_results)
+# The report through the mjbench binary, its pages opened in headless Chromium (skipped without
+# it); the screenshot stays in tests/artefacts/ of the build tree.
+mjbench_test(report_test report_test.cc mjbench_results)
+target_compile_definitions(report_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>"
+                                               MJBENCH_TEST_ARTEFACTS="${CMAKE_CURRENT_BINARY_DIR}/artefacts")
+add_dependencies(report_test mjbench)
 mjbench_test(benchmark_sweep_test benchmark_sweep_test.cc mjbench_benchmark)
 target_compile_definitions(benchmark_sweep_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
 add_dependencies(benchmark_sweep_test mjbench)

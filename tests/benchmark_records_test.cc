@@ -1,5 +1,5 @@
 // Records: round trip, crash-safe appends, corrupt and truncated lines reported with their line
-// numbers; checkpoint hashes; the GIF encoder (LZW decoded back by a reference decoder here).
+// numbers; checkpoint hashes.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 
 #include "benchmark/checkpoint_hash.h"
-#include "benchmark/gif.h"
 #include "benchmark/record.h"
 
 namespace mjbench::benchmark {
@@ -305,100 +304,6 @@ TEST(RecordTest, FileHashIsFnv1a64) {
   EXPECT_EQ(FileHash((dir / "a.bin").string()), "af63dc4c8601ec8c");
   EXPECT_EQ(FileHash((dir / "empty.bin").string()), "cbf29ce484222325");
   EXPECT_THROW(FileHash((dir / "none.bin").string()), std::runtime_error);
-  fs::remove_all(dir);
-}
-
-// A plain GIF LZW decoder (minimum code size 8), independent of the encoder.
-std::vector<uint8_t> LzwDecode(const std::vector<uint8_t>& data) {
-  std::vector<std::vector<uint8_t>> table;
-  auto reset = [&] {
-    table.assign(258, {});
-    for (int i = 0; i < 256; ++i) table[i] = {static_cast<uint8_t>(i)};
-  };
-  reset();
-  std::vector<uint8_t> out;
-  size_t bit = 0;
-  int size = 9;
-  int prev = -1;
-  while (bit + size <= data.size() * 8) {
-    int code = 0;
-    for (int i = 0; i < size; ++i, ++bit) code |= ((data[bit / 8] >> (bit % 8)) & 1) << i;
-    if (code == 256) {
-      reset();
-      size = 9;
-      prev = -1;
-      continue;
-    }
-    if (code == 257) break;
-    std::vector<uint8_t> entry;
-    if (code < static_cast<int>(table.size())) {
-      entry = table[code];
-    } else {
-      EXPECT_EQ(code, static_cast<int>(table.size()));
-      entry = table[prev];
-      entry.push_back(table[prev][0]);
-    }
-    if (prev >= 0 && table.size() < 4096) {
-      std::vector<uint8_t> added = table[prev];
-      added.push_back(entry[0]);
-      table.push_back(added);
-    }
-    out.insert(out.end(), entry.begin(), entry.end());
-    prev = code;
-    if (static_cast<int>(table.size()) >= (1 << size) && size < 12) ++size;
-  }
-  return out;
-}
-
-TEST(GifTest, LzwDecodesBackToTheInput) {
-  uint64_t x = 88172645463325252ull;
-  for (size_t n : {1ul, 2ul, 255ul, 256ul, 257ul, 1000ul, 5000ul, 16384ul, 70000ul}) {
-    for (int kind = 0; kind < 3; ++kind) {
-      std::vector<uint8_t> in(n);
-      for (size_t i = 0; i < n; ++i) {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        in[i] = kind == 0 ? static_cast<uint8_t>(x) : kind == 1 ? static_cast<uint8_t>((i / 37) % 5) : 7;
-      }
-      SCOPED_TRACE("n=" + std::to_string(n) + " kind=" + std::to_string(kind));
-      EXPECT_EQ(LzwDecode(GifLzwEncode(in)), in);
-    }
-  }
-}
-
-TEST(GifTest, PaletteCoversTheCubeCorners) {
-  const std::vector<uint8_t> p = GifPalette();
-  ASSERT_EQ(p.size(), 768u);
-  for (int c : {0, 255}) {
-    for (int d : {0, 255}) {
-      const uint8_t i = GifPaletteIndex(static_cast<uint8_t>(c), static_cast<uint8_t>(d), 255);
-      EXPECT_EQ(p[3 * i], c);
-      EXPECT_EQ(p[3 * i + 1], d);
-      EXPECT_EQ(p[3 * i + 2], 255);
-    }
-  }
-}
-
-TEST(GifTest, WritesAnAnimatedGif89a) {
-  const fs::path dir = FreshDir("gif");
-  const fs::path file = dir / "a.gif";
-  {
-    GifWriter gif(file.string(), 16, 8, 5);
-    std::vector<uint8_t> frame(16 * 8 * 3, 0);
-    gif.AddFrame(frame);
-    for (size_t i = 0; i < frame.size(); ++i) frame[i] = static_cast<uint8_t>(i);
-    gif.AddFrame(frame);
-    EXPECT_EQ(gif.frames(), 2);
-    EXPECT_THROW(gif.AddFrame(std::vector<uint8_t>(5)), std::invalid_argument);
-  }
-  const std::string bytes = Slurp(file);
-  ASSERT_GT(bytes.size(), 13u + 768u);
-  EXPECT_EQ(bytes.substr(0, 6), "GIF89a");
-  EXPECT_EQ(static_cast<uint8_t>(bytes[6]), 16);
-  EXPECT_EQ(static_cast<uint8_t>(bytes[8]), 8);
-  EXPECT_NE(bytes.find("NETSCAPE2.0"), std::string::npos);
-  EXPECT_EQ(static_cast<uint8_t>(bytes.back()), 0x3B);
   fs::remove_all(dir);
 }
 

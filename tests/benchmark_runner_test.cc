@@ -10,6 +10,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "benchmark/episode_runner.h"
 #include "policy/registry.h"
@@ -162,20 +164,65 @@ TEST_F(RunnerTest, PolicyWithImagesGetsTheProtocolsCameras) {
   EXPECT_GT(r.timings.render_ms_mean, 0);
 }
 
-TEST_F(RunnerTest, VideoIsAGifNamedByEpisodeAndOutcome) {
+// The videos' frames are read back with OpenCV (benchmark_video_test.cc tests the writer itself).
+TEST_F(RunnerTest, VideoIsAnMp4OfTheVideoCamerasAtTheControlRate) {
   RunnerOptions o = Options("oracle");
-  o.video = true;
+  o.video = VideoEpisodes::kAll;
+  o.video_cameras = {"front", "wrist"};
   EpisodeRunner runner(o);
   const EpisodeRecord r = runner.Run(Spec(0));
-  ASSERT_TRUE(r.success);
-  const std::string expected = "videos/reach_target_v" + std::to_string(r.variation) + "_ep0_success.gif";
+  ASSERT_TRUE(r.success) << r.failure_detail;
+  EXPECT_EQ(r.failure_detail, "");
+  const std::string expected = "videos/oracle_reach_target_v" + std::to_string(r.variation) + "_ep0_success.mp4";
   EXPECT_EQ(r.video, expected);
-  const auto size = std::filesystem::file_size(dir_ + "/" + expected);
-  EXPECT_GT(size, 1000u);
+  cv::VideoCapture video(dir_ + "/" + expected, cv::CAP_FFMPEG);
+  ASSERT_TRUE(video.isOpened());
+  // 32-pixel renders scaled 8x to 256, two side by side, over the caption strip.
+  EXPECT_EQ(video.get(cv::CAP_PROP_FRAME_WIDTH), 2 * 256);
+  EXPECT_GT(video.get(cv::CAP_PROP_FRAME_HEIGHT), 256);
+  EXPECT_DOUBLE_EQ(video.get(cv::CAP_PROP_FPS), 20);  // one frame per 50 ms control tick
+  // The first frame, then one per tick of simulated time: the video lasts as long as the episode.
+  const double frames = video.get(cv::CAP_PROP_FRAME_COUNT);
+  EXPECT_EQ(frames, 1 + std::round(r.timings.sim_s / 0.05)) << "simulated " << r.timings.sim_s << " s";
+  int decoded = 0;
+  for (cv::Mat f; video.read(f);) ++decoded;
+  EXPECT_EQ(decoded, frames);
+  // The thumbnail is the first camera's first frame as rendered.
+  const cv::Mat thumbnail = cv::imread(dir_ + "/" + ThumbnailPath(r));
+  EXPECT_EQ(thumbnail.cols, 32);
+  EXPECT_EQ(thumbnail.rows, 32);
   // Nothing else left behind (the partial file was renamed).
-  int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/videos")) files += e.is_regular_file() ? 1 : 0;
-  EXPECT_EQ(files, 1);
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/videos")) files.push_back(e.path().filename());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"oracle_reach_target_v" + std::to_string(r.variation) + "_ep0.png",
+                                      "oracle_reach_target_v" + std::to_string(r.variation) + "_ep0_success.mp4"}));
+}
+
+TEST_F(RunnerTest, VideoFailuresKeepsTheVideosOfFailedEpisodesOnly) {
+  RunnerOptions o = Options("oracle");
+  o.video = VideoEpisodes::kFailures;
+  EpisodeRunner oracle(o);
+  const EpisodeRecord solved = oracle.Run(Spec(0));
+  ASSERT_TRUE(solved.success);
+  EXPECT_EQ(solved.video, "");
+  EXPECT_EQ(solved.failure_detail, "");
+  o.policy = "misbehaving";
+  o.policy_options = {{"mode", ""}};
+  EpisodeRunner failing(o);
+  const EpisodeRecord failed = failing.Run(Spec(1));
+  ASSERT_EQ(failed.failure, Failure::kMaxSteps);
+  ASSERT_FALSE(failed.video.empty());
+  EXPECT_TRUE(failed.video.ends_with("_ep1_fail.mp4")) << failed.video;
+  EXPECT_GT(cv::VideoCapture(dir_ + "/" + failed.video, cv::CAP_FFMPEG).get(cv::CAP_PROP_FRAME_COUNT), 1);
+  // Both episodes keep their thumbnail; the success's video was deleted.
+  std::vector<std::string> files, expected = {ThumbnailPath(solved), ThumbnailPath(failed), failed.video};
+  for (const auto& e : std::filesystem::directory_iterator(dir_ + "/videos"))
+    files.push_back("videos/" + e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(files, expected);
 }
 
 // A policy that cannot use the evaluation's observations stops the run at its first episode
