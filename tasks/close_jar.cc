@@ -47,6 +47,8 @@ constexpr double kApproach = 0.10;
 constexpr double kDropGap = 0.004;  // the lid is let go this far above the neck
 
 const char* kJars[] = {"jar0", "jar1"};
+
+double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 const sim::Rgba kMouthColor = {0.06, 0.06, 0.06, 1};
 
 class CloseJar : public Task {
@@ -142,7 +144,7 @@ class CloseJar : public Task {
     sim::Vec3 p = e.ToWorld(local);
     // Just above the table: MuJoCo 2.2's box-box test can report a metre-deep contact for a box
     // exactly touching the table at some yaws, which would launch the lid.
-    p.z() = sim::TableGeometry::kTopZ + kLidHalfHeight + 0.0005;
+    p.z() = sim::TableGeometry::kTopZ + Scale(e, "lid") * kLidHalfHeight + 0.0005;
     e.PlaceFree("lid", p, parts::Yaw(rng.Uniform(-M_PI, M_PI)));
   }
 
@@ -163,12 +165,14 @@ class CloseJar : public Task {
     const sim::Vec3 x = lid_pose.orientation * sim::Vec3::UnitX();
     const double square = std::remainder(std::atan2(x.y(), x.x()), M_PI / 2);
     std::vector<parts::Column> jars;
-    for (const char* j : kJars) jars.push_back({e.BodyPose(j).position, kJarRadius});
+    for (const char* j : kJars) jars.push_back({e.BodyPose(j).position, Scale(e, j) * kJarRadius});
     const sim::Quat down =
         TopDownGrasp(parts::ClearestGraspYaw(lid, {square, std::remainder(square + M_PI / 2, M_PI)}, jars));
     const double grasp_z = std::max(lid.z(), table + kGraspAboveTable);
     const double hold = grasp_z - lid.z();  // tool above the lid's centre while carrying it
-    const double over_jar = table + kMouthZ + kLidHalfHeight + hold;
+    // The neck's top and the lid's half height as scaled (COLOSSEUM's size factors).
+    const double mouth = Scale(e, kJars[e.choice.at("target")]) * kMouthZ;
+    const double over_jar = table + mouth + Scale(e, "lid") * kLidHalfHeight + hold;
     return {
         Keyframe({lid.x(), lid.y(), grasp_z + kApproach}, down, true),
         Keyframe({lid.x(), lid.y(), grasp_z}, down, false, true),

@@ -6,6 +6,7 @@
 // Simplified: RLBench's grill is a mesh with a lid; ours is a firebox on four legs with a grate
 // of bars on top (no lid), and the meats are composed of primitives: the chicken leg is a meaty
 // capsule with a round end and a bone, the steak a flattened ellipsoid with grill marks.
+#include <algorithm>
 #include <cmath>
 
 #include "tasks/parts/geometry.h"
@@ -34,6 +35,8 @@ constexpr double kDropGap = 0.005;
 constexpr double kMinReach = 0.32;  // from the robot's base to the meat and to where it goes
 
 const char* kMeats[] = {"chicken", "steak"};
+
+double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 
 using parts::Box;
 using parts::Capsule;
@@ -167,7 +170,10 @@ class MeatOffGrill : public Task {
     (void)rng;  // as in RLBench, the meats lie at fixed places on the grill
     // Reaching down right in front of the robot's base needs a contorted arm that cannot move
     // in a straight line: ask for another placement of the grill then.
-    const sim::Vec3 meat = e.variation() == 0 ? kChickenOnGrill : kSteakOnGrill;
+    // The grill's frame is the task base's: a scaled grill (COLOSSEUM's size factor) carries the
+    // meats' places on its grate with it.
+    const double grill = Scale(e, "grill");
+    const sim::Vec3 meat = grill * (e.variation() == 0 ? kChickenOnGrill : kSteakOnGrill);
     for (const sim::Vec3& local : {meat, kPlaceSpot}) {
       const sim::Vec3 d = e.ToWorld(local) - e.scene().options().robot_base;
       if (std::hypot(d.x(), d.y()) < kMinReach) throw PlacementError("the meat or its place is too close to the robot");
@@ -176,8 +182,8 @@ class MeatOffGrill : public Task {
     // contact for boxes that exactly touch (at some yaws), which would launch the steak.
     const sim::Quat yaw = e.base().orientation;
     const sim::Vec3 lift(0, 0, 0.0005);
-    e.PlaceFree("chicken", e.ToWorld(kChickenOnGrill) + lift, yaw);
-    e.PlaceFree("steak", e.ToWorld(kSteakOnGrill) + lift, yaw);
+    e.PlaceFree("chicken", e.ToWorld(grill * kChickenOnGrill) + lift, yaw);
+    e.PlaceFree("steak", e.ToWorld(grill * kSteakOnGrill) + lift, yaw);
   }
 
   ConditionPtr Success(const Episode& e) const override {
@@ -194,9 +200,13 @@ class MeatOffGrill : public Task {
     double yaw = std::atan2(open_along.y(), open_along.x()) - M_PI / 2;
     yaw = std::remainder(yaw, M_PI);  // the grasp is symmetric: take the turn closest to zero
     const sim::Quat down = TopDownGrasp(yaw);
-    const sim::Vec3 grasp = pose.position + sim::Vec3(0, 0, kGraspHeight);
-    sim::Vec3 place = e.ToWorld(kPlaceSpot);
-    place.z() = sim::TableGeometry::kTopZ + kGraspHeight + kDropGap;
+    const double grasp_height = Scale(e, meat) * kGraspHeight;  // the meat as scaled
+    const sim::Vec3 grasp = pose.position + sim::Vec3(0, 0, grasp_height);
+    // Beside a grill scaled up, the meat goes as much farther out as the grill's side moved (the
+    // arm clears the grill as at scale 1), still well inside the place's volume (0.07 m across y).
+    const double out = std::max(0.0, Scale(e, "grill") - 1) * kPlaceSpot.norm();
+    sim::Vec3 place = e.ToWorld(kPlaceSpot + out * kPlaceSpot.normalized());
+    place.z() = sim::TableGeometry::kTopZ + grasp_height + kDropGap;
     return {
         Keyframe(grasp + sim::Vec3(0, 0, kApproach), down, true),
         Keyframe(grasp, down, false, true),

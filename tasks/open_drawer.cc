@@ -33,8 +33,10 @@ class OpenDrawer : public Task {
   ConditionPtr Success(const Episode& e) const override { return JointMoved(drawer::DrawerJoint(e.variation()), 0.15); }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    // 18 cm, or nearly the whole travel of a cabinet scaled down (success needs 15 cm).
-    return drawer::PullOpen(e, e.variation(), std::min(0.18, drawer::Travel(e) - 0.003));
+    // 18 cm, or nearly the whole travel of a cabinet scaled down (success needs 15 cm): the
+    // drawer trails the hand by a few millimetres, so 3 mm short of the travel left a cabinet
+    // scaled 0.77 (travel 16.1 cm) just under 15 cm; 1 mm short opens it.
+    return drawer::PullOpen(e, e.variation(), std::min(0.18, drawer::Travel(e) - 0.001));
   }
 };
 

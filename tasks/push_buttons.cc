@@ -146,7 +146,8 @@ class PushButtons : public Task {
     std::vector<planner::KeyframeAction> out;
     const sim::Quat down = TopDownGrasp(0.0);
     for (int k = 0; k < 1 + e.variation() % kButtons; ++k) {
-      const sim::Vec3 top = e.BodyPose(Button(k) + "_plate").position + sim::Vec3(0, 0, kPlateHeight);
+      const double plate_height = e.scene().BodyScale(e.scene().BodyId(Button(k))) * kPlateHeight;  // as scaled
+      const sim::Vec3 top = e.BodyPose(Button(k) + "_plate").position + sim::Vec3(0, 0, plate_height);
       const sim::Vec3 press = top + sim::Vec3(0, 0, parts::kToolAboveFingertips - kPress);
       out.push_back(Keyframe(press + sim::Vec3(0, 0, 0.08), down, false));
       out.push_back(Keyframe(press, down, false, true));

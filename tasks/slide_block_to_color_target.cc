@@ -79,10 +79,11 @@ class SlideBlockToColorTarget : public Task {
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
-    const sim::Vec3 local(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), kBlockHalf.z() + parts::kRestGap);
+    const sim::Vec3 half = BlockHalf(e);  // as scaled (COLOSSEUM's size factor)
+    const sim::Vec3 local(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), half.z() + parts::kRestGap);
     const double yaw = rng.Uniform(-0.15, 0.15);
     e.PlaceFree("block", e.ToWorld(local), e.ToWorld(sim::Quat(parts::Yaw(yaw))));
-    const Push p = PlanPush(e.ToWorld(local), e.ToWorld(kTargetDistance * TargetDirection(e.variation())));
+    const Push p = PlanPush(e.ToWorld(local), e.ToWorld(kTargetDistance * TargetDirection(e.variation())), half);
     parts::RequireReach(e, p.start);
     parts::RequireReach(e, p.end);
   }
@@ -93,7 +94,7 @@ class SlideBlockToColorTarget : public Task {
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    const Push p = PlanPush(e.BodyPose("block").position, e.BodyPose(Target(e.variation())).position);
+    const Push p = PlanPush(e.BodyPose("block").position, e.BodyPose(Target(e.variation())).position, BlockHalf(e));
     return {Keyframe(p.start + sim::Vec3(0, 0, 0.1), p.orientation, false),
             Keyframe(p.start, p.orientation, false, true), Keyframe(p.end, p.orientation, false, true)};
   }
@@ -104,14 +105,15 @@ class SlideBlockToColorTarget : public Task {
     sim::Quat orientation;
   };
   // One straight push that carries the block's centre onto the target's.
-  static Push PlanPush(const sim::Vec3& block, const sim::Vec3& target) {
+  static sim::Vec3 BlockHalf(const Episode& e) { return e.scene().BodyScale(e.scene().BodyId("block")) * kBlockHalf; }
+  static Push PlanPush(const sim::Vec3& block, const sim::Vec3& target, const sim::Vec3& block_half) {
     sim::Vec3 dir = target - block;
     dir.z() = 0;
     dir.normalize();
     Push p;
     // Tool x along the push, so the closed fingers meet the block with their wide side.
     p.orientation = TopDownGrasp(parts::SymmetricYaw(std::atan2(dir.y(), dir.x())));
-    const double behind = kBlockHalf.x() + parts::kClosedFingerHalfDepth;
+    const double behind = block_half.x() + parts::kClosedFingerHalfDepth;
     p.start = block - (behind + kClearance) * dir;
     p.end = target - behind * dir;
     p.start.z() = p.end.z() = sim::TableGeometry::kTopZ + kToolHeight;

@@ -43,6 +43,8 @@ constexpr double kDropGap = 0.004;     // a block is let go this far above the o
 constexpr double kStackRadius = 0.04;  // a stack's footprint, with room for its blocks' offsets
 
 std::string Block(bool target, int k) { return (target ? "target_block" : "distractor_block") + std::to_string(k); }
+// A block's half edge as scaled.
+double Half(const Episode& e, const std::string& block) { return e.scene().BodyScale(e.scene().BodyId(block)) * kHalf; }
 
 class StackBlocks : public Task {
  public:
@@ -118,7 +120,7 @@ class StackBlocks : public Task {
           if (tries > 200) throw PlacementError("the blocks do not fit around the platform");
           const sim::Vec3 local(rng.Uniform(-kSpawnHalf, kSpawnHalf), rng.Uniform(-kSpawnHalf, kSpawnHalf), 0.0);
           p = e.ToWorld(local);
-          p.z() = sim::TableGeometry::kTopZ + kHalf + kSpawnLift;
+          p.z() = sim::TableGeometry::kTopZ + Half(e, Block(target, k)) + kSpawnLift;
           const sim::Vec3 from_robot = p - e.scene().options().robot_base;
           const double reach = std::hypot(from_robot.x(), from_robot.y());
           bool ok = local.norm() > kPlatformClear && p.x() >= region.min.x() && p.x() <= region.max.x() &&
@@ -148,7 +150,10 @@ class StackBlocks : public Task {
     std::vector<planner::KeyframeAction> keys;
     const sim::Vec3 platform = e.BodyPose("stack_platform").position;
     const double table = sim::TableGeometry::kTopZ;
+    // Sizes as scaled (COLOSSEUM's size factors): the platform's top, and each block's half edge.
+    double stack_top = platform.z() + e.scene().BodyScale(e.scene().BodyId("stack_platform")) * kPlatformTop;
     for (int k = 0; k < Count(e.variation()); ++k) {
+      const double half = Half(e, Block(true, k));
       const sim::Pose block = e.BodyPose(Block(true, k));
       // Fingers square to the block; of its two such turns, the one whose hand misses the
       // stack once it stands higher than the hand's underside.
@@ -158,7 +163,9 @@ class StackBlocks : public Task {
       const double grasp_yaw = parts::ClearestGraspYaw(block.position, {square, other}, {{platform, kStackRadius}});
       const double place_yaw = parts::NearestTurn(e.base_yaw(), M_PI / 2, grasp_yaw);
       const sim::Vec3 grasp(block.position.x(), block.position.y(), std::max(block.position.z(), table + 0.02));
-      const double place_z = platform.z() + kPlatformTop + kHalf + 2 * kHalf * k + kDropGap;
+      const double hold = grasp.z() - block.position.z();  // tool above the block's centre while carrying it
+      const double place_z = stack_top + half + kDropGap + hold;
+      stack_top += 2 * half;
       const double carry_z = std::max(grasp.z() + kApproach, place_z + kAboveStack);
       keys.push_back(Keyframe(grasp + sim::Vec3(0, 0, kApproach), TopDownGrasp(grasp_yaw), true));
       keys.push_back(Keyframe(grasp, TopDownGrasp(grasp_yaw), false, true));

@@ -48,6 +48,7 @@ struct PanSize {
 const PanSize kPans[] = {{"tall", 0.12, 0.21, 0.06}, {"short", 0.10, 0.18, 0.03}};
 
 std::string Pan(int k) { return std::string("dustpan_") + kPans[k].name; }
+double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 std::string Dirt(int k) { return "dirt" + std::to_string(k); }
 // The two places a dustpan can stand, as the direction from the dirt to it in the base frame:
 // on the robot's side, and to the left. Its entry faces the dirt.
@@ -173,7 +174,7 @@ class SweepToDustpanOfSize : public Task {
     const int near = static_cast<int>(rng.Below(2));
     for (int k = 0; k < 2; ++k) {
       const double a = SlotAngle(k == near ? 0 : 1);
-      const double d = kEntry + kPans[k].depth / 2;
+      const double d = kEntry + Scale(e, Pan(k)) * kPans[k].depth / 2;  // the entry where it is unscaled
       e.PlaceStatic(Pan(k), sim::Vec3(d * std::cos(a), d * std::sin(a), 0), parts::Yaw(a));  // base frame
     }
     // The broom beyond the dirt, its handle pointing away from the robot.
@@ -196,7 +197,11 @@ class SweepToDustpanOfSize : public Task {
     const sim::Pose broom = e.BodyPose("broom");
     const sim::Vec3 bx = broom.orientation * sim::Vec3::UnitX();
     const double broom_yaw = std::atan2(bx.y(), bx.x());
-    const sim::Vec3 grasp = broom.position + broom.orientation * (kHandleFoot + kGripAlong * HandleAxis());
+    // Sizes as scaled (COLOSSEUM's size factors): the broom about its origin under the bristles,
+    // the pan about its floor's centre.
+    const double broom_scale = Scale(e, "broom"), pan_scale = Scale(e, Pan(e.variation()));
+    const sim::Vec3 grasp =
+        broom.position + broom.orientation * (broom_scale * (kHandleFoot + kGripAlong * HandleAxis()));
 
     // The stroke runs along the chosen pan's axis, from behind the dirt into the pan.
     const PanSize& size = kPans[e.variation()];
@@ -206,16 +211,17 @@ class SweepToDustpanOfSize : public Task {
     s.normalize();
     const double turn = parts::WrapAngle(std::atan2(-s.y(), -s.x()) - broom_yaw);  // handle trails the head
     const double table = sim::TableGeometry::kTopZ;
-    const double hd = kBristlesHalf.x();
+    const double hd = broom_scale * kBristlesHalf.x();
+    const double half_depth = pan_scale * size.depth / 2, floor_top = pan_scale * kFloorTop;
     // Head positions (bottom centre) as distance along the stroke from the pan's centre, and
     // height of the bristles above the table.
-    const double to_origin = -(kEntry + size.depth / 2);
-    const double ramp_foot = -size.depth / 2 - kRampLength;
+    const double to_origin = -(kEntry + half_depth);
+    const double ramp_foot = -half_depth - pan_scale * kRampLength;
     const std::vector<std::pair<double, double>> stroke = {
-        {to_origin - 0.085, 0.002},                         // behind the dirt
-        {ramp_foot - 0.005 - hd, 0.002},                    // along the table to the ramp
-        {-size.depth / 2 - hd, kFloorTop + 0.0035},         // up the ramp
-        {size.depth / 2 - 0.045 - hd, kFloorTop + 0.0035},  // into the pan
+        {to_origin - 0.085, 0.002},                     // behind the dirt
+        {ramp_foot - 0.005 - hd, 0.002},                // along the table to the ramp
+        {-half_depth - hd, floor_top + 0.0035},         // up the ramp
+        {half_depth - 0.045 - hd, floor_top + 0.0035},  // into the pan
     };
 
     // Either way round of the symmetric grasp; keep the one that keeps the wrist nearer the middle.
