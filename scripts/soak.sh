@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 episodes=${1:-1000}
 out=${2:-/tmp/mjbench_soak}
-bin=build/mjbench
+bin=build/cli/mjbench
 [ -x "$bin" ] || { echo "soak: $bin not built (run scripts/setup.sh)" >&2; exit 1; }
 case "$episodes" in '' | *[!0-9]*) echo "soak: EPISODES '$episodes': expected a positive integer" >&2; exit 2 ;; esac
 
@@ -35,7 +35,7 @@ trap 'kill $sweep 2>/dev/null || true' EXIT
 sample() {
   local rss fds
   rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$1/status" 2>/dev/null) || { echo "-"; return; }
-  fds=$(ls "/proc/$1/fd" 2>/dev/null | wc -l)
+  fds=$( (ls "/proc/$1/fd" 2>/dev/null || true) | wc -l)
   echo "${rss}/${fds}"
 }
 
@@ -43,11 +43,11 @@ printf '%-9s %-16s %s\n' episodes "main RSS/fds" "workers RSS_KiB/fds"
 next=100
 first="" last=""
 while kill -0 "$sweep" 2>/dev/null; do
-  recorded=$(cat "$out"/records/records-*.jsonl 2>/dev/null | wc -l)
+  recorded=$( (cat "$out"/records/records-*.jsonl 2>/dev/null || true) | wc -l)
   if ((recorded >= next)); then
     line=$(printf '%-9s %-16s' "$recorded" "$(sample "$sweep")")
     workers=""
-    for w in $(pgrep -P "$sweep" | sort -n); do workers+=" $(sample "$w")"; done
+    for w in $(pgrep -P "$sweep" | sort -n || true); do workers+=" $(sample "$w")"; done
     echo "$line$workers"
     [ -n "$first" ] || first="$(sample "$sweep")$workers"
     last="$(sample "$sweep")$workers"
