@@ -104,10 +104,11 @@ std::string CheckpointHash(const std::string& path) {
 
 std::string FileHash(const std::string& path) { return BytesHash(ReadFile(path)); }
 
-bool RecordedHashMatches(const std::string& recorded, const std::string& current, const std::string& path) {
+bool RecordedHashMatches(const std::string& recorded, const std::string& current,
+                         const std::function<std::string()>& file_hash) {
   if (recorded == current) return true;
   if (recorded.rfind("zip-", 0) == 0 || current.rfind("zip-", 0) != 0) return false;
-  return recorded == FileHash(path);
+  return recorded == file_hash();
 }
 
 }  // namespace mjbench::benchmark

@@ -9,6 +9,7 @@
 // "<16 hex digits>" (what records held before archives were hashed by entry).
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace mjbench::benchmark {
@@ -17,8 +18,11 @@ namespace mjbench::benchmark {
 std::string CheckpointHash(const std::string& path);
 // FNV-1a 64 of a file's bytes as 16 hex digits; throws std::runtime_error naming the file.
 std::string FileHash(const std::string& path);
-// Whether a hash found in a record names the checkpoint at `path`, whose CheckpointHash is
-// `current`: a record written before archives were hashed by entry holds the file's byte hash.
-bool RecordedHashMatches(const std::string& recorded, const std::string& current, const std::string& path);
+// Whether a hash found in a record names the checkpoint whose CheckpointHash is `current`: a
+// record written before archives were hashed by entry holds the file's byte hash, which
+// `file_hash` gives (FileHash of the checkpoint; called only for such a record, so that a caller
+// comparing many records can compute it once).
+bool RecordedHashMatches(const std::string& recorded, const std::string& current,
+                         const std::function<std::string()>& file_hash);
 
 }  // namespace mjbench::benchmark

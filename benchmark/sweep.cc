@@ -361,6 +361,14 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
     }
     return r;
   };
+  // Their byte hashes, which records from before archives were hashed by entry hold: read once
+  // per checkpoint, not once per recorded episode.
+  std::map<int, std::string> byte_hashes;
+  auto byte_hash = [&](const EpisodeRecord& r) {
+    auto it = byte_hashes.find(r.seed_index);
+    if (it == byte_hashes.end()) it = byte_hashes.emplace(r.seed_index, FileHash(r.checkpoint)).first;
+    return it->second;
+  };
   std::set<std::string> differences;
   int differing = 0;
 
@@ -377,7 +385,7 @@ PendingEpisodes FindPendingEpisodes(const SweepOptions& o, SweepSummary& summary
       const EpisodeRecord& recorded = *it->second;
       // A record from before checkpoints were hashed by entry holds the file's byte hash.
       if (!recorded.checkpoint_hash.empty() && !planned.checkpoint_hash.empty() &&
-          RecordedHashMatches(recorded.checkpoint_hash, planned.checkpoint_hash, planned.checkpoint)) {
+          RecordedHashMatches(recorded.checkpoint_hash, planned.checkpoint_hash, [&] { return byte_hash(planned); })) {
         recorded_as_planned.checkpoint_hash = recorded.checkpoint_hash;
       }
       const std::vector<std::string> d = ResultConditionDifferences(recorded, recorded_as_planned);

@@ -118,10 +118,17 @@ TEST(CheckpointHashTest, ArchivesHashByEntriesNotByOrderOrFolderName) {
   EXPECT_EQ(CheckpointHash((dir / "plain.bin").string()), FileHash((dir / "plain.bin").string()));
   // A record written before archives were hashed by entry holds the byte hash: it still matches.
   const std::string path = (dir / "a.pt").string();
-  EXPECT_TRUE(RecordedHashMatches(FileHash(path), a, path));
-  EXPECT_TRUE(RecordedHashMatches(a, a, path));
-  EXPECT_FALSE(RecordedHashMatches(FileHash((dir / "b.pt").string()), a, path));
-  EXPECT_FALSE(RecordedHashMatches(CheckpointHash((dir / "c.pt").string()), a, path));
+  int byte_hashes = 0;  // the file is read only for a record that holds a byte hash
+  auto file_hash = [&] {
+    ++byte_hashes;
+    return FileHash(path);
+  };
+  EXPECT_TRUE(RecordedHashMatches(FileHash(path), a, file_hash));
+  EXPECT_EQ(byte_hashes, 1);
+  EXPECT_TRUE(RecordedHashMatches(a, a, file_hash));
+  EXPECT_FALSE(RecordedHashMatches(CheckpointHash((dir / "c.pt").string()), a, file_hash));
+  EXPECT_EQ(byte_hashes, 1);
+  EXPECT_FALSE(RecordedHashMatches(FileHash((dir / "b.pt").string()), a, file_hash));
   // A truncated archive is not walked past its end: its bytes are hashed.
   const std::string bytes = Zip({{"a/data.pkl", "weights"}});
   WriteBytes(dir / "cut.pt", bytes.substr(0, bytes.size() - 5));
@@ -225,6 +232,22 @@ TEST(ResumeTest, EvalRefusesAFolderRecordedDifferently) {
   for (const EpisodeRecord& r : set.records) {
     EXPECT_EQ(r.cameras, std::vector<std::string>{"front"});
     EXPECT_EQ(r.image_size, 32);
+  }
+  // Records from before archives were hashed by entry hold the file's byte hash: they still match.
+  {
+    const fs::path file = fs::path(out) / RecordsFileName(0, 1);
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string records = text.str();
+    const std::string hash = CheckpointHash((dir / "a.pt").string());
+    for (size_t at = records.find(hash); at != std::string::npos; at = records.find(hash)) {
+      records.replace(at, hash.size(), FileHash((dir / "a.pt").string()));
+    }
+    std::ofstream(file, std::ios::trunc) << records;
+    const Output legacy = eval("--size 32 --checkpoint " + (dir / "a.pt").string());
+    EXPECT_EQ(legacy.status, 0) << legacy.text;
+    EXPECT_NE(legacy.text.find("2 already recorded"), std::string::npos) << legacy.text;
   }
   fs::remove_all(dir);
 }
