@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/cli_run.h"
+
 #include "benchmark/checkpoint_hash.h"
 #include "benchmark/protocol.h"
 #include "benchmark/record.h"
@@ -34,22 +36,8 @@ fs::path FreshDir(const std::string& name) {
   return dir;
 }
 
-struct Output {
-  int status = -1;
-  std::string text;  // stdout and stderr
-};
-
-Output Mjbench(const std::string& args) {
-  Output out;
-  std::FILE* p = ::popen((std::string(MJBENCH_CLI) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.text.append(buf, n);
-  const int status = ::pclose(p);
-  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
+using mjbench::testing::Mjbench;
+using mjbench::testing::Output;
 
 // --- checkpoint hashes ---------------------------------------------------------------------
 

@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/cli_run.h"
+
 #include "benchmark/checkpoint_hash.h"
 #include "benchmark/record.h"
 
@@ -27,26 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Output {
-  int status = -1;
-  std::string text;  // stdout and stderr
-};
-
-// Runs a shell command line, capturing what it prints on stdout.
-Output Shell(const std::string& cmd) {
-  Output out;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.text.append(buf, n);
-  const int status = ::pclose(p);
-  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
-// Runs the mjbench binary with arguments (shell-quoted by the caller where needed).
-Output Mjbench(const std::string& args) { return Shell(std::string(MJBENCH_CLI) + " " + args + " 2>&1"); }
+using mjbench::testing::Mjbench;
+using mjbench::testing::Output;
+using mjbench::testing::Shell;
 
 // mjbench under a file size limit of `kib` KiB, with SIGXFSZ ignored: a write past the limit fails
 // with EFBIG, the way a full disk fails with ENOSPC.

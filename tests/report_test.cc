@@ -20,6 +20,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/cli_run.h"
+
 #include "benchmark/record.h"
 #include "benchmark/video.h"
 #include "results/report.h"
@@ -29,24 +31,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Output {
-  int status = -1;
-  std::string text;
-};
-
-Output Shell(const std::string& cmd) {
-  Output out;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.text.append(buf, n);
-  const int status = ::pclose(p);
-  out.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
-Output Mjbench(const std::string& args) { return Shell(std::string(MJBENCH_CLI) + " " + args + " 2>&1"); }
+using mjbench::testing::Mjbench;
+using mjbench::testing::Output;
+using mjbench::testing::Shell;
 
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
