@@ -122,10 +122,19 @@ void SceneBuilder::AddRoom() {
     return Quat(r);
   };
   const Quat along_x = facing(Vec3::UnitY(), Vec3::UnitX()), along_y = facing(-Vec3::UnitX(), Vec3::UnitY());
-  room.geoms.push_back(StaticBox("wall_back", Vec3(3.0, 1.5, 0.05), Vec3(-1.8, 0, 1.5), wall, along_x));
-  room.geoms.push_back(StaticBox("wall_front", Vec3(3.0, 1.5, 0.05), Vec3(3.0, 0, 1.5), wall, along_x));
-  room.geoms.push_back(StaticBox("wall_left", Vec3(2.5, 1.5, 0.05), Vec3(0.6, 2.4, 1.5), wall, along_y));
-  room.geoms.push_back(StaticBox("wall_right", Vec3(2.5, 1.5, 0.05), Vec3(0.6, -2.4, 1.5), wall, along_y));
+  // The walls are scenery: they stand 1.8-2.4 m from the robot, out of the arm's reach and of
+  // anything that leaves the table. They collide with nothing, because as boxes of 3 m bounding
+  // spheres they put every moving geom of a scene through a box-box test against each of them at
+  // every step: in open_drawer that was 60% of the physics time, with no contact ever found.
+  auto scenery = [](Geom g) {
+    g.contype = 0;
+    g.conaffinity = 0;
+    return g;
+  };
+  room.geoms.push_back(scenery(StaticBox("wall_back", Vec3(3.0, 1.5, 0.05), Vec3(-1.8, 0, 1.5), wall, along_x)));
+  room.geoms.push_back(scenery(StaticBox("wall_front", Vec3(3.0, 1.5, 0.05), Vec3(3.0, 0, 1.5), wall, along_x)));
+  room.geoms.push_back(scenery(StaticBox("wall_left", Vec3(2.5, 1.5, 0.05), Vec3(0.6, 2.4, 1.5), wall, along_y)));
+  room.geoms.push_back(scenery(StaticBox("wall_right", Vec3(2.5, 1.5, 0.05), Vec3(0.6, -2.4, 1.5), wall, along_y)));
   doc_.world.children.push_back(room);
 
   Body table;

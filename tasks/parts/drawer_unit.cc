@@ -128,6 +128,11 @@ void AddDrawerUnit(sim::SceneBuilder& builder, sim::Body& base) {
   base.children.push_back(std::move(frame));
   for (int level = 0; level < 3; ++level) {
     parts::ExcludeStaticParentContact(builder, "drawer_frame", DrawerBody(level));
+    // The carcass's boards keep the drawers apart, so they never touch each other; without the
+    // exclusion MuJoCo tests every pair of their overlapping geoms at every step, which made the
+    // cabinet's physics three times slower than the arm's.
+    for (int other = level + 1; other < 3; ++other)
+      builder.document().excludes.push_back({DrawerBody(level), DrawerBody(other)});
   }
 }
 
