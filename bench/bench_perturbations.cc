@@ -3,7 +3,8 @@
 // MuJoCo 2.2, which compiles textures into the model: the texture slots mjbench uses (a few blank
 // textures compiled once, an episode's images written into them and uploaded with
 // mjr_uploadTexture) against a bank (every texture of the set compiled into the model as its own
-// texture and material, swapped per geom). Prints figures; asserts nothing.
+// texture and material, swapped per geom). Prints figures (medians over the episodes, every
+// configuration's episodes run round-robin); asserts nothing.
 //
 //   bench_perturbations [task=reach_and_drag] [repeats=40]
 #include <sys/resource.h>
@@ -30,27 +31,46 @@ namespace {
 double Ms(Clock::time_point since) { return 1e3 * std::chrono::duration<double>(Clock::now() - since).count(); }
 
 struct Costs {
-  double reset_ms = 0, observe_ms = 0;
+  double reset_ms = 0, observe_ms = 0;  // medians over the episodes: this VM's timings have spikes
 };
 
-Costs Measure(const std::string& task, const std::vector<std::string>& factors, int repeats) {
-  tasks::TaskWorldOptions options;
-  options.modifiers = perturbations::MakeModifiers(factors, *tasks::MakeTask(task));
-  tasks::TaskWorld world(tasks::MakeTask(task), options);
-  sim::Renderer renderer(world.scene());
-  Costs c;
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2);
+}
+
+// Every configuration's world is built first and the episodes are run round-robin across them
+// (episode k of each, then k + 1), so that a slow spell of the machine falls on all of them alike.
+std::vector<Costs> Measure(const std::string& task, const std::vector<std::vector<std::string>>& configs, int repeats) {
+  struct World {
+    std::unique_ptr<tasks::TaskWorld> world;
+    std::unique_ptr<sim::Renderer> renderer;
+    std::vector<double> reset, observe;
+  };
+  std::vector<World> worlds;
+  for (const std::vector<std::string>& factors : configs) {
+    tasks::TaskWorldOptions options;
+    options.modifiers = perturbations::MakeModifiers(factors, *tasks::MakeTask(task));
+    World w;
+    w.world = std::make_unique<tasks::TaskWorld>(tasks::MakeTask(task), options);
+    w.renderer = std::make_unique<sim::Renderer>(w.world->scene());
+    worlds.push_back(std::move(w));
+  }
   for (int k = 0; k < repeats; ++k) {
     const uint64_t seed = tasks::EpisodeSeed(task, tasks::Split::kTest, static_cast<uint64_t>(k));
-    Clock::time_point t = Clock::now();
-    world.Reset(0, seed);
-    c.reset_ms += Ms(t);
-    t = Clock::now();
-    const sim::Observation obs = sim::Observe(world.sim(), renderer);
-    c.observe_ms += Ms(t);
+    for (World& w : worlds) {
+      Clock::time_point t = Clock::now();
+      w.world->Reset(0, seed);
+      w.reset.push_back(Ms(t));
+      t = Clock::now();
+      const sim::Observation obs = sim::Observe(w.world->sim(), *w.renderer);
+      w.observe.push_back(Ms(t));
+    }
   }
-  c.reset_ms /= repeats;
-  c.observe_ms /= repeats;
-  return c;
+  std::vector<Costs> out;
+  for (const World& w : worlds) out.push_back({Median(w.reset), Median(w.observe)});
+  return out;
 }
 
 long MaxRssMiB() {
@@ -73,17 +93,20 @@ int main(int argc, char** argv) {
   for (int i = 0; i < perturbations::kTextureCount; ++i) perturbations::TextureImage(i, sim::kPlaneTextureSize);
 
   std::printf("%s, %d episodes, 4 cameras at 128x128 (rgb, depth, point cloud)\n", task.c_str(), repeats);
-  const Costs plain = Measure(task, {}, repeats);
-  const Costs perturbed = Measure(task, all, repeats);
-  std::printf("%-44s %10s %12s\n", "", "reset ms", "observe ms");
+  std::vector<std::vector<std::string>> configs = {{}, all};
+  for (const std::string& f : all) configs.push_back({f});
+  const std::vector<Costs> costs = Measure(task, configs, repeats);
+  const Costs& plain = costs[0];
+  const Costs& perturbed = costs[1];
+  std::printf("%-44s %10s %12s   (medians over the episodes)\n", "", "reset ms", "observe ms");
   std::printf("%-44s %10.2f %12.2f\n", "unperturbed", plain.reset_ms, plain.observe_ms);
   std::printf("%-44s %10.2f %12.2f\n", ("all " + std::to_string(all.size()) + " applicable factors").c_str(),
               perturbed.reset_ms, perturbed.observe_ms);
   std::printf("perturbed / unperturbed observation: %.2fx; reset with all factors: %+.2f ms\n",
               perturbed.observe_ms / plain.observe_ms, perturbed.reset_ms - plain.reset_ms);
-  for (const std::string& f : all) {
-    const Costs one = Measure(task, {f}, repeats);
-    std::printf("  %-42s %10.2f %12.2f  (%.2fx)\n", f.c_str(), one.reset_ms, one.observe_ms,
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Costs& one = costs[i + 2];
+    std::printf("  %-42s %10.2f %12.2f  (%.2fx)\n", all[i].c_str(), one.reset_ms, one.observe_ms,
                 one.observe_ms / plain.observe_ms);
   }
 

@@ -6,9 +6,11 @@
 // between them, before the task places its own objects, which may then land on them. Here they
 // are placed after the task's set-up, in the region where RLBench's tasks place their objects
 // (sim::SpawnRegion), so that none overlaps a task object (5 cm apart, as from each other) or
-// stands within a hand's half width of a position the expert's keyframes move the hand to: a
-// distractor never blocks the expert's path. A draw that finds no such spot in kTries asks for
-// another placement of the task (tasks::PlacementError), as any failed placement does.
+// stands within a hand's half width of a position the expert's keyframes move the hand to. The
+// arm's links are kept clear by the reset's reachability check, which counts distractors as
+// obstacles (ExpertObstacles): a placement where every IK solution of a keyframe puts a link into
+// one is drawn again. A draw that finds no free spot in kTries asks for another placement of the
+// task (tasks::PlacementError), as any failed placement does.
 #include <cmath>
 #include <map>
 #include <set>
@@ -26,11 +28,14 @@ std::map<std::string, FactorFactory> DistractorFactors();
 namespace {
 
 constexpr int kTries = 100;
-constexpr double kMinDistance = 0.05;                // COLOSSEUM's min_distance
-constexpr double kTinySize = 0.002;                  // a slot's unused parts, inside the object
-constexpr double kParkedHalf = 0.03;                 // a parked slot: a cube on the floor
-const sim::Vec3 kParkedAt(2.55, -1.2, kParkedHalf);  // behind the front camera, off the table
-const sim::Vec3 kParkedStep(0, 0.8, 0);
+constexpr double kMinDistance = 0.05;  // COLOSSEUM's min_distance
+constexpr double kTinySize = 0.002;    // a slot's unused parts, inside the object
+constexpr double kWristLength = 0.2;   // tool point to the wrist (panda_link7's far side), along the approach
+constexpr double kWristStep = 0.05;
+constexpr double kTallest = 0.3;  // above the table: no catalogue object reaches higher
+// Where a slot compiles (every episode moves each slot onto the table): off the table, apart.
+const sim::Vec3 kCompiledAt(2.55, -1.2, 0.03);
+const sim::Vec3 kCompiledStep(0, 0.8, 0);
 
 struct Circle {
   double x = 0, y = 0, r = 0;
@@ -47,11 +52,16 @@ class Distractor : public Factor {
  public:
   using Factor::Factor;
 
+  // As many slots as the task's count: every slot is on the table in every episode. (A slot left
+  // unused would lie somewhere with contacts of its own; parked cubes on the floor made half of a
+  // two-distractor scene's contacts and doubled its reset time.)
+  int SlotCount() const { return std::min(config().distractors, kMaxDistractorSlots); }
+
   void AddToScene(sim::SceneBuilder& builder) const override {
-    for (int slot = 0; slot < kDistractorSlots; ++slot) {
+    for (int slot = 0; slot < SlotCount(); ++slot) {
       sim::Body body;
       body.name = DistractorBody(slot);
-      body.pos = kParkedAt + slot * kParkedStep;
+      body.pos = kCompiledAt + slot * kCompiledStep;
       body.joints.push_back(sim::FreeJoint(body.name + "_free"));
       // An inertial off the body's frame: MuJoCo then compiles the body as one whose centre of
       // mass may move (sim::Scene::SetBodyInertial), which an object's shape moves.
@@ -61,13 +71,16 @@ class Distractor : public Factor {
         sim::Geom g;
         g.name = DistractorGeom(slot, static_cast<int>(part));
         g.type = kinds[part];
-        const bool shown = part == 0;  // the parked cube
-        g.size = sim::Vec3::Constant(shown ? kParkedHalf : kTinySize);
+        const bool shown = part == 0;  // a cube until an episode reshapes the slot
+        g.size = sim::Vec3::Constant(shown ? kCompiledAt.z() : kTinySize);
         g.rgba = shown ? sim::Rgba{0.5, 0.5, 0.5, 1} : sim::Rgba{0, 0, 0, 0};
         g.mass = shown ? 0.1 : 1e-4;
-        // Rolling friction: a fruit or a ball settles where it was put instead of rolling away on
-        // the smallest push (YCB's scanned shapes are not perfect spheres either).
-        g.condim = 6;
+        // Round parts get torsional and rolling friction: a fruit or a ball settles where it was put
+        // instead of rolling away on the smallest push (YCB's scanned shapes are not perfect
+        // spheres either), and a can, which MuJoCo 2.2 supports on one contact point, does not
+        // spin or rock on it. A box rests on several contacts and needs neither: at condim 3 its
+        // contacts are 4 constraint rows instead of 10, which halved the reset's settling cost.
+        g.condim = kinds[part] == sim::GeomType::kBox ? 3 : 6;
         g.friction = sim::Vec3(1.0, 0.005, 0.002);
         body.geoms.push_back(g);
       }
@@ -75,8 +88,14 @@ class Distractor : public Factor {
     }
   }
 
+  std::vector<std::string> ExpertObstacles() const override {
+    std::vector<std::string> bodies;
+    for (int slot = 0; slot < SlotCount(); ++slot) bodies.push_back(DistractorBody(slot));
+    return bodies;
+  }
+
   void AfterTaskInit(tasks::Episode& episode, sim::Rng& rng) const override {
-    const int count = std::min(config().distractors, kDistractorSlots);
+    const int count = SlotCount();
     sim::Scene& scene = episode.scene();
     if (mj_name2id(scene.model(), mjOBJ_BODY, DistractorBody(0).c_str()) < 0) {
       throw std::logic_error(
@@ -85,9 +104,19 @@ class Distractor : public Factor {
     }
     episode.sim().Forward();  // the task's objects where its set-up put them
     std::vector<Circle> taken = TaskObjects(scene, episode.sim().data());
+    // The hand at each keyframe: its tool point and, for a hand that is not top-down (a handle
+    // grasped from the side), the hand and wrist behind it along the approach axis, where they
+    // are low enough to meet a distractor. Without them, most placements a side grasp allowed
+    // were then refused by the reset's reachability check, 10-20 ms each.
     std::vector<Circle> keyframes;
     for (const planner::KeyframeAction& k : episode.task().Expert(episode)) {
       keyframes.push_back({k.position.x(), k.position.y(), tasks::parts::kHandHalfWidth});
+      const sim::Vec3 approach = k.orientation * sim::Vec3::UnitZ();
+      for (double back = kWristStep; back <= kWristLength + 1e-9; back += kWristStep) {
+        const sim::Vec3 p = k.position - back * approach;
+        if (p.z() - sim::TableGeometry::kTopZ > kTallest) continue;
+        keyframes.push_back({p.x(), p.y(), tasks::parts::kHandHalfWidth});
+      }
     }
     const sim::Bounds region = sim::SpawnRegion();
     const std::vector<DistractorObject>& catalogue = DistractorObjects();
@@ -117,12 +146,12 @@ class Distractor : public Factor {
  private:
   // Where the task's objects stand: every geom of a body that is not the room, the table, the
   // robot or a distractor, as a circle of its bounding radius about its centre.
-  static std::vector<Circle> TaskObjects(const sim::Scene& scene, const mjData* d) {
+  std::vector<Circle> TaskObjects(const sim::Scene& scene, const mjData* d) const {
     const mjModel* m = scene.model();
     std::set<int> skip(scene.robot().link_bodies.begin(), scene.robot().link_bodies.end());
     skip.insert(0);
     for (const char* fixed : {"room", "table"}) skip.insert(scene.BodyId(fixed));
-    for (int slot = 0; slot < kDistractorSlots; ++slot) skip.insert(scene.BodyId(DistractorBody(slot)));
+    for (int slot = 0; slot < SlotCount(); ++slot) skip.insert(scene.BodyId(DistractorBody(slot)));
     std::vector<Circle> out;
     for (int g = 0; g < m->ngeom; ++g) {
       if (skip.count(m->geom_bodyid[g]) != 0 || m->geom_type[g] == mjGEOM_PLANE) continue;

@@ -3,9 +3,9 @@
 // each made of a few primitive parts.
 //
 // MuJoCo 2.2 cannot add a body to a compiled model, so a scene perturbed with distractors compiles
-// kDistractorSlots free bodies, each with one geom of every part kind in DistractorSlotParts();
-// an episode reshapes a slot into its object (sizes, part poses, colours, mass) and parks the
-// slots it does not use behind the front camera, off the table.
+// one free body per distractor of the task's count (a slot), each with one geom of every part kind
+// in DistractorSlotParts(); an episode reshapes each slot into its object (sizes, part poses,
+// colours, mass) and places it on the table.
 #pragma once
 
 #include <string>
@@ -32,7 +32,7 @@ struct DistractorObject {
 // The catalogue, in a fixed order (records hold an object's index).
 const std::vector<DistractorObject>& DistractorObjects();
 
-inline constexpr int kDistractorSlots = 4;  // COLOSSEUM's most per task (move_hanger)
+inline constexpr int kMaxDistractorSlots = 4;  // COLOSSEUM's most per task (move_hanger)
 // The kinds of the parts every slot compiles, one geom each; an object uses at most these.
 const std::vector<sim::GeomType>& DistractorSlotParts();
 

@@ -1,5 +1,7 @@
 #include "tasks/task_world.h"
 
+#include <algorithm>
+#include <set>
 #include <stdexcept>
 
 #include "sim/random.h"
@@ -52,10 +54,22 @@ TaskWorld::TaskWorld(std::unique_ptr<Task> task, TaskWorldOptions options)
   for (const auto& m : options_.modifiers) m->AddToScene(builder);
   scene_ = builder.Build();
   base_body_ = scene_->BodyId(kBaseBody);
+  std::set<int> obstacles;
+  for (const auto& modifier : options_.modifiers) {
+    for (const std::string& body : modifier->ExpertObstacles()) obstacles.insert(scene_->BodyId(body));
+  }
   const mjModel* m = scene_->model();
   for (int b = 1; b < m->nbody; ++b) {
     const int j = m->body_jntadr[b];
-    if (j >= 0 && m->jnt_type[j] == mjJNT_FREE) free_bodies_.push_back(b);
+    if (j >= 0 && m->jnt_type[j] == mjJNT_FREE && obstacles.count(b) == 0) movable_bodies_.push_back(b);
+  }
+  if (!obstacles.empty()) {
+    const std::vector<int>& links = scene_->robot().link_bodies;
+    for (int b = 1; b < m->nbody; ++b) {
+      if (obstacles.count(b) == 0 && std::find(links.begin(), links.end(), b) == links.end()) {
+        all_but_obstacles_.push_back(b);
+      }
+    }
   }
   sim_ = std::make_unique<sim::Simulation>(*scene_);
   gripper_ = std::make_unique<sim::Gripper>(*sim_, options_.action.gripper);
@@ -83,10 +97,19 @@ uint64_t ModifierSeed(uint64_t episode_seed, const std::string& modifier) {
 std::string TaskWorld::ExpertUnreachable() {
   // RLBench's task.validate(): every waypoint must be reachable. RLBench ignores collisions
   // there; here a keyframe that does not ignore collisions must also have an IK solution free of
-  // the scene's static parts (the table, fixtures, the task base's children): otherwise the
-  // planner cannot reach it either. Free objects are left out, since earlier keyframes move them.
+  // the scene's static parts (the table, fixtures, the task base's children) and of the
+  // modifiers' obstacles (distractors): otherwise the planner cannot reach it either. The task's
+  // free objects are left out, since earlier keyframes move them.
+  // A keyframe that ignores collisions (an approach to grasp, a push) may touch the task's objects
+  // but must not run the arm into an obstacle: the straight move to its plain IK solution, checked
+  // at a few points, is kept clear of them.
   // The chain of IK starts is the plain solutions', as without the collision test.
   planner::IkOptions ik = options_.action.ik;
+  struct Move {
+    size_t keyframe;
+    Eigen::VectorXd from, to;
+  };
+  std::vector<Move> moves_ignoring_collisions;
   Eigen::VectorXd q = sim_->ArmPositions();
   uint64_t seed = episode_->seed();
   planner::FclCollisionChecker& checker = executor_->checker();
@@ -101,11 +124,14 @@ std::string TaskWorld::ExpertUnreachable() {
     if (!r.converged) return "expert keyframe " + std::to_string(i) + " is out of reach";
     const Eigen::VectorXd start = q;
     q = r.q;
-    if (k.ignore_collisions) continue;
+    if (k.ignore_collisions) {
+      if (!all_but_obstacles_.empty()) moves_ignoring_collisions.push_back({i, start, q});
+      continue;
+    }
     if (!world_set) {
       planner::CollisionQuery query;
       query.ignore_start_contacts = false;
-      query.ignored_bodies = free_bodies_;
+      query.ignored_bodies = movable_bodies_;
       checker.SetWorld(sim_->data(), query);
       world_set = true;
     }
@@ -116,6 +142,21 @@ std::string TaskWorld::ExpertUnreachable() {
                               [&checker](const Eigen::VectorXd& c) { return checker.IsCollisionFree(c); });
     if (!free.converged) {
       return "every IK solution of expert keyframe " + std::to_string(i) + " collides (" + collision + ")";
+    }
+  }
+  if (moves_ignoring_collisions.empty()) return "";
+  planner::CollisionQuery obstacles_only;
+  obstacles_only.ignore_start_contacts = false;
+  obstacles_only.ignored_bodies = all_but_obstacles_;
+  checker.SetWorld(sim_->data(), obstacles_only);
+  constexpr int kPoints = 5;  // along each move, its end included
+  for (const Move& move : moves_ignoring_collisions) {
+    for (int p = 1; p <= kPoints; ++p) {
+      const Eigen::VectorXd c = move.from + (move.to - move.from) * (static_cast<double>(p) / kPoints);
+      if (!checker.IsCollisionFree(c)) {
+        return "expert keyframe " + std::to_string(move.keyframe) + " ignores collisions and runs the arm into (" +
+               checker.DescribeCollision(c) + ")";
+      }
     }
   }
   return "";
@@ -189,12 +230,18 @@ StepOutcome TaskWorld::Step(const planner::KeyframeAction& action) {
 
 TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& before_keyframe) {
   ExpertRun run;
+  std::vector<std::string> unsettled;
   run.keyframes = task_->Expert(*episode_);
   for (size_t i = 0; i < run.keyframes.size(); ++i) {
     if (before_keyframe) before_keyframe(i);
     StepOutcome s = Step(run.keyframes[i]);
     run.results.push_back(s.action);
-    if (!s.action.ok()) {
+    // An action the arm executed without settling (pushing a heavy object, pressing on something)
+    // is not a failure in an evaluation (benchmark::EpisodeRunner) nor in RLBench, which has no
+    // settle check: the expert goes on too, and the task's condition decides.
+    if (s.action.status == planner::ActionStatus::kUnsettled) {
+      unsettled.push_back("keyframe " + std::to_string(i) + " unsettled: " + s.action.message);
+    } else if (!s.action.ok()) {
       run.failure =
           "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " + s.action.message;
       return run;
@@ -210,7 +257,10 @@ TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& bef
     if (observer_) observer_(*sim_);
     run.success = Success();
   }
-  if (!run.success) run.failure = "expert finished its keyframes but the task was not solved";
+  if (!run.success) {
+    run.failure = "expert finished its keyframes but the task was not solved";
+    for (const std::string& u : unsettled) run.failure += "; " + u;
+  }
   return run;
 }
 

@@ -42,6 +42,10 @@ class SceneModifier {
   virtual void AddToScene(sim::SceneBuilder& builder) const { (void)builder; }
   virtual void BeforeTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
   virtual void AfterTaskInit(Episode& episode, sim::Rng& rng) const { (void)episode, (void)rng; }
+  // Free bodies of AddToScene() that the expert must keep clear of (distractors): the reset's
+  // reachability check (TaskWorldOptions::check_expert_reachable) counts them as obstacles, where
+  // it leaves out the task's free objects, which earlier keyframes move.
+  virtual std::vector<std::string> ExpertObstacles() const { return {}; }
 };
 
 // The seed of a modifier's stream for an episode.
@@ -53,7 +57,8 @@ struct TaskWorldOptions {
   int settle_ticks = 10;        // RLBench steps 10 times after init_episode
   int max_reset_attempts = 40;  // RLBench's _MAX_RESET_ATTEMPTS
   // Reject placements whose expert keyframes IK cannot reach, or whose IK solution for a
-  // keyframe that does not ignore collisions collides with the scene's static parts.
+  // keyframe that does not ignore collisions collides with the scene's static parts or with a
+  // modifier's obstacles (SceneModifier::ExpertObstacles).
   bool check_expert_reachable = true;
   std::vector<std::shared_ptr<const SceneModifier>> modifiers;  // applied in this order
 };
@@ -121,7 +126,10 @@ class TaskWorld {
   ConditionPtr success_;
   std::function<void(const sim::Simulation&)> observer_;
   int base_body_ = -1;
-  std::vector<int> free_bodies_;  // bodies on a free joint (objects the expert moves)
+  // Bodies on a free joint that the reachability check leaves out: the task's objects, which the
+  // expert moves (a modifier's obstacles are not among them).
+  std::vector<int> movable_bodies_;
+  std::vector<int> all_but_obstacles_;  // every non-robot body but the obstacles; empty without obstacles
   int steps_ = 0;
 };
 

@@ -2,10 +2,12 @@
 // from the model, and seen in the front camera's pixels under the body masks), the same seed gives
 // the same perturbed episode bit for bit, factors draw from independent streams, and the next
 // unperturbed reset equals a fresh episode.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -478,18 +480,71 @@ TEST(DistractorTest, ObjectsRestOnTheTableClearOfTheTaskAndOfTheExpertsPath) {
         (with.world.episode().BodyPose(task_body).position - fresh.world.episode().BodyPose(task_body).position).norm(),
         1e-6);
   }
-  // Both are in the front camera's view; the parked slots are not.
+  // Both are in the front camera's view, and the scene has no slot beyond the task's count.
   const sim::CameraFrame front = Front(with.world);
   std::set<int> seen(front.mask.begin(), front.mask.end());
   for (int b : shown) EXPECT_EQ(seen.count(b), 1u) << with.world.scene().BodyName(b);
-  for (int slot = 2; slot < kDistractorSlots; ++slot) {
-    EXPECT_EQ(seen.count(with.world.scene().BodyId(DistractorBody(slot))), 0u);
-  }
+  EXPECT_LT(mj_name2id(with.world.scene().model(), mjOBJ_BODY, DistractorBody(2).c_str()), 0);
   // Same seed, same objects at the same places.
   const auto first = applied;
   with.world.Reset(kVariation, Seed("reach_and_drag", 4));
   with.world.Reset(kVariation, Seed("reach_and_drag"));
   EXPECT_EQ(with.world.episode().applied.at("Distractor"), first);
+}
+
+// open_drawer's test episodes where a distractor stood where every IK solution of the approach
+// put the arm's forearm (Distractor 4; All 15 and 20), or in the way of the straight move to the
+// handle (All 8): the reset now draws such placements again. The arm touches no distractor while
+// the expert opens the drawer, at any tick.
+TEST(DistractorTest, TheArmOfTheExpertNeverTouchesADistractor) {
+  const std::vector<std::pair<std::vector<std::string>, int>> cases = {
+      {{"Distractor"}, 4}, {{"All"}, 8}, {{"All"}, 15}, {{"All"}, 20}};
+  for (const auto& [factors, k] : cases) {
+    tasks::TaskWorld world(tasks::MakeTask("open_drawer"), With("open_drawer", factors));
+    const uint64_t seed = Seed("open_drawer", k);
+    world.Reset(tasks::VariationForSeed(seed, world.task().variation_count()), seed);
+    const sim::Scene& scene = world.scene();
+    const std::vector<int>& links = scene.robot().link_bodies;
+    std::set<int> distractors;
+    for (int slot = 0; slot < kMaxDistractorSlots; ++slot) {
+      const int b = mj_name2id(scene.model(), mjOBJ_BODY, DistractorBody(slot).c_str());
+      if (b >= 0) distractors.insert(b);
+    }
+    ASSERT_FALSE(distractors.empty());
+    std::string touched;
+    world.set_tick_observer([&](const sim::Simulation& s) {
+      const mjModel* m = s.model();
+      const mjData* d = s.data();
+      for (int c = 0; c < d->ncon; ++c) {
+        const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+        const bool arm = std::count(links.begin(), links.end(), b1) + std::count(links.begin(), links.end(), b2) > 0;
+        if (arm && (distractors.count(b1) + distractors.count(b2) > 0)) {
+          touched = scene.BodyName(b1) + " - " + scene.BodyName(b2);
+        }
+      }
+    });
+    const tasks::TaskWorld::ExpertRun run = world.RunExpert();
+    EXPECT_TRUE(run.success) << factors[0] << " episode " << k << ": " << run.failure;
+    EXPECT_EQ(touched, "") << factors[0] << " episode " << k;
+  }
+}
+
+// COLOSSEUM's cube of up to 2.5 kg (0.1 kg compiled): dragged through the stick, the arm stops
+// a fraction of a milliradian short of the stroke's keyframe without settling, as a position servo
+// under load does. That is no failure of the action (an evaluation goes on, and RLBench has no
+// settle check), and the expert goes on and drags the cube onto the target.
+TEST(ObjectMassTest, TheExpertDragsTheHeaviestCubesOntoTheTarget) {
+  tasks::TaskWorld world(tasks::MakeTask("reach_and_drag"), With("reach_and_drag", {"Object_Mass"}));
+  int heavy = 0;
+  for (int k = 0; k < 25 && heavy < 2; ++k) {
+    const uint64_t seed = Seed("reach_and_drag", k);
+    world.Reset(tasks::VariationForSeed(seed, world.task().variation_count()), seed);
+    if (world.episode().applied.at("Object_Mass").at("cube").at(0) < 1.9) continue;
+    ++heavy;
+    const tasks::TaskWorld::ExpertRun run = world.RunExpert();
+    EXPECT_TRUE(run.success) << "episode " << k << ": " << run.failure;
+  }
+  EXPECT_EQ(heavy, 2);
 }
 
 TEST(DistractorTest, TheExpertStillSolvesAndAWorldWithoutSlotsIsToldHowToGetThem) {
