@@ -93,23 +93,6 @@ int main(int argc, char** argv) {
   for (int i = 0; i < perturbations::kTextureCount; ++i) perturbations::TextureImage(i, sim::kPlaneTextureSize);
 
   std::printf("%s, %d episodes, 4 cameras at 128x128 (rgb, depth, point cloud)\n", task.c_str(), repeats);
-  std::vector<std::vector<std::string>> configs = {{}, all};
-  for (const std::string& f : all) configs.push_back({f});
-  const std::vector<Costs> costs = Measure(task, configs, repeats);
-  const Costs& plain = costs[0];
-  const Costs& perturbed = costs[1];
-  std::printf("%-44s %10s %12s   (medians over the episodes)\n", "", "reset ms", "observe ms");
-  std::printf("%-44s %10.2f %12.2f\n", "unperturbed", plain.reset_ms, plain.observe_ms);
-  std::printf("%-44s %10.2f %12.2f\n", ("all " + std::to_string(all.size()) + " applicable factors").c_str(),
-              perturbed.reset_ms, perturbed.observe_ms);
-  std::printf("perturbed / unperturbed observation: %.2fx; reset with all factors: %+.2f ms\n",
-              perturbed.observe_ms / plain.observe_ms, perturbed.reset_ms - plain.reset_ms);
-  for (size_t i = 0; i < all.size(); ++i) {
-    const Costs& one = costs[i + 2];
-    std::printf("  %-42s %10.2f %12.2f  (%.2fx)\n", all[i].c_str(), one.reset_ms, one.observe_ms,
-                one.observe_ms / plain.observe_ms);
-  }
-
   // Texture slots against a bank of every texture compiled in.
   auto build = [&](bool bank) {
     sim::SceneBuilder builder;
@@ -166,5 +149,24 @@ int main(int argc, char** argv) {
   { auto bank = build(true); }
   std::printf("peak resident memory: %ld MiB after the slot scene, %ld MiB after the bank scene\n", rss1,
               std::max(rss0, MaxRssMiB()));
+  // Last: it keeps every configuration's world alive at once, which would hide the memory
+  // figures above.
+  std::vector<std::vector<std::string>> configs = {{}, all};
+  for (const std::string& f : all) configs.push_back({f});
+  const std::vector<Costs> costs = Measure(task, configs, repeats);
+  const Costs& plain = costs[0];
+  const Costs& perturbed = costs[1];
+  std::printf("%-44s %10s %12s   (medians over the episodes)\n", "", "reset ms", "observe ms");
+  std::printf("%-44s %10.2f %12.2f\n", "unperturbed", plain.reset_ms, plain.observe_ms);
+  std::printf("%-44s %10.2f %12.2f\n", ("all " + std::to_string(all.size()) + " applicable factors").c_str(),
+              perturbed.reset_ms, perturbed.observe_ms);
+  std::printf("perturbed / unperturbed observation: %.2fx; reset with all factors: %+.2f ms\n",
+              perturbed.observe_ms / plain.observe_ms, perturbed.reset_ms - plain.reset_ms);
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Costs& one = costs[i + 2];
+    std::printf("  %-42s %10.2f %12.2f  (%.2fx)\n", all[i].c_str(), one.reset_ms, one.observe_ms,
+                one.observe_ms / plain.observe_ms);
+  }
+
   return 0;
 }

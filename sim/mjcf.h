@@ -21,9 +21,10 @@ using Rgba = std::array<double, 4>;
 
 // Contact classes, as contype/conaffinity bits. Two geoms touch when (contype1 & conaffinity2) or
 // (contype2 & conaffinity1) is non-zero. Objects touch everything; the robot touches objects but not
-// itself; fixtures (floor, walls, table) touch objects and only the robot's hand and fingers: the
+// itself; fixtures (floor, table) touch objects and only the robot's hand and fingers: the
 // arm's links never need table contact (the planner keeps them clear) and skipping those pairs
-// halves the physics cost, because a large table box's bounding sphere overlaps every link.
+// halves the physics cost, because a large table box's bounding sphere overlaps every link. The
+// room's walls are scenery and touch nothing (sim/scene.cc says why).
 namespace contact {
 constexpr int kObject = 1;
 constexpr int kRobot = 2;

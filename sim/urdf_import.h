@@ -23,7 +23,7 @@ struct RobotImportOptions {
   double damping_per_gain = 0.02;
   double revolute_armature = 0.1;
   double prismatic_armature = 0.01;
-  // Collision geoms of this link and its descendants also touch fixtures (table, floor, walls);
+  // Collision geoms of this link and its descendants also touch fixtures (table, floor);
   // the links above it touch objects only (see contact:: in mjcf.h). Empty, or a link the robot
   // does not have: every link touches fixtures.
   std::string fixture_contact_subtree = "panda_hand";

@@ -244,6 +244,7 @@ TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& bef
     } else if (!s.action.ok()) {
       run.failure =
           "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " + s.action.message;
+      for (const std::string& u : unsettled) run.failure += "; " + u;
       return run;
     }
     if (s.success) {  // solved: an evaluation would end the episode here too

@@ -107,12 +107,14 @@ class TaskWorld {
   };
   // Executes the expert's keyframes from the current episode start, then up to 10 more ticks to
   // allow success (RLBench's get_demo). before_keyframe(k) runs before keyframe k is executed.
+  // An unsettled action does not stop it (as in an evaluation); any other failed action does.
   ExpertRun RunExpert(const std::function<void(size_t)>& before_keyframe = {});
 
  private:
   void PlaceBase(sim::Rng& rng);
   // "" when every expert keyframe is reachable (and, unless it ignores collisions, collision-free
-  // against the static scene), else why not.
+  // against the static scene and the modifiers' obstacles; a keyframe that ignores collisions must
+  // not run the arm into an obstacle on its way), else why not.
   std::string ExpertUnreachable();
   bool TryInitEpisode(sim::Rng& rng, std::vector<sim::Rng>& modifier_rngs, std::string& reason);
 

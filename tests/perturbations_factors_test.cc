@@ -494,8 +494,9 @@ TEST(DistractorTest, ObjectsRestOnTheTableClearOfTheTaskAndOfTheExpertsPath) {
 
 // open_drawer's test episodes where a distractor stood where every IK solution of the approach
 // put the arm's forearm (Distractor 4; All 15 and 20), or in the way of the straight move to the
-// handle (All 8): the reset now draws such placements again. The arm touches no distractor while
-// the expert opens the drawer, at any tick.
+// handle (All 8). Placement now keeps clear of the wrist behind a side grasp, and the reset draws
+// again a placement that still blocks the arm (SceneModifierTest in perturbations_test.cc tests
+// that directly). The arm touches no distractor while the expert opens the drawer, at any tick.
 TEST(DistractorTest, TheArmOfTheExpertNeverTouchesADistractor) {
   const std::vector<std::pair<std::vector<std::string>, int>> cases = {
       {{"Distractor"}, 4}, {{"All"}, 8}, {{"All"}, 15}, {{"All"}, 20}};

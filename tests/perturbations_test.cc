@@ -2,6 +2,7 @@
 // reach an episode through TaskWorld: its own seeded stream, applied at every reset, gone at the
 // next unperturbed reset.
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -67,6 +68,69 @@ TEST(FactorRegistryTest, EveryColosseumFactorIsImplementedAndOnlyTheirNamesRegis
   EXPECT_TRUE(MakeModifiers({}, *task).empty());
   EXPECT_THROW(RegisterFactor("Gravity", nullptr), std::invalid_argument);
   EXPECT_THROW(RegisterFactor("All", nullptr), std::invalid_argument);
+}
+
+// A modifier's obstacle: a 2 cm cube that AfterTaskInit puts where the hand is at one of
+// open_drawer's expert keyframes (0: in front of the handle, planned with collisions; 1: on the
+// handle, a move that ignores collisions), declared an obstacle or not.
+class CubeAtKeyframe : public tasks::SceneModifier {
+ public:
+  CubeAtKeyframe(size_t keyframe, bool obstacle) : keyframe_(keyframe), obstacle_(obstacle) {}
+  std::string name() const override { return "CubeAtKeyframe"; }
+  void AddToScene(sim::SceneBuilder& builder) const override {
+    sim::Body body;
+    body.name = "test_obstacle";
+    body.pos = sim::Vec3(2.0, 0, 0.1);
+    body.joints.push_back(sim::FreeJoint("test_obstacle_free"));
+    sim::Geom g;
+    g.name = "test_obstacle_geom";
+    g.type = sim::GeomType::kBox;
+    g.size = sim::Vec3::Constant(0.01);
+    g.mass = 0.05;
+    body.geoms.push_back(g);
+    builder.AddBody(std::move(body));
+  }
+  void AfterTaskInit(tasks::Episode& episode, sim::Rng&) const override {
+    // Inside the hand: 8 cm behind the tool point along the approach (the tool point itself lies
+    // between the open fingers, where nothing of the hand is).
+    episode.sim().Forward();  // the poses the task's set-up wrote, for its expert
+    const planner::KeyframeAction k = episode.task().Expert(episode).at(keyframe_);
+    episode.PlaceFree("test_obstacle", k.position - 0.08 * (k.orientation * sim::Vec3::UnitZ()), sim::Quat::Identity());
+  }
+  std::vector<std::string> ExpertObstacles() const override {
+    return obstacle_ ? std::vector<std::string>{"test_obstacle"} : std::vector<std::string>{};
+  }
+
+ private:
+  size_t keyframe_;
+  bool obstacle_;
+};
+
+std::string ResetFailure(size_t keyframe, bool obstacle) {
+  tasks::TaskWorldOptions options;
+  options.modifiers = {std::make_shared<CubeAtKeyframe>(keyframe, obstacle)};
+  options.max_reset_attempts = 3;
+  tasks::TaskWorld world(tasks::MakeTask("open_drawer"), options);
+  try {
+    world.Reset(0, tasks::EpisodeSeed("open_drawer", tasks::Split::kTest, 0));
+  } catch (const tasks::PlacementError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SceneModifierTest, APlacementThatPutsAnObstacleInTheArmsWayIsDrawnAgain) {
+  // Not declared an obstacle: like the task's own free objects, the cube is left out of the check.
+  EXPECT_EQ(ResetFailure(0, false), "");
+  EXPECT_EQ(ResetFailure(1, false), "");
+  // Declared: every IK solution of keyframe 0 puts the hand into it; the move onto the handle,
+  // which ignores collisions, runs the hand into it.
+  const std::string planned = ResetFailure(0, true);
+  EXPECT_NE(planned.find("every IK solution of expert keyframe 0 collides"), std::string::npos) << planned;
+  EXPECT_NE(planned.find("test_obstacle"), std::string::npos) << planned;
+  const std::string ignoring = ResetFailure(1, true);
+  EXPECT_NE(ignoring.find("expert keyframe 1 ignores collisions and runs the arm into"), std::string::npos) << ignoring;
+  EXPECT_NE(ignoring.find("test_obstacle"), std::string::npos) << ignoring;
 }
 
 TEST(SceneModifierTest, AModifierReachesTheEpisodeAndIsGoneAtTheNextReset) {
