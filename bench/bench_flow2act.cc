@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/median.h"
 #include "policy/flow2act/checkpoint.h"
 #include "policy/flow2act/points.h"
 #include "policy/flow2act/trainer.h"
@@ -28,11 +29,6 @@ namespace {
 
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 double InferenceMs(const Checkpoint& meta, const RawSample& raw, int nfe, int repeats) {
   torch::manual_seed(0);
   Flow2ActNet net = MakeNetwork(meta);
@@ -46,7 +42,7 @@ double InferenceMs(const Checkpoint& meta, const RawSample& raw, int nfe, int re
     SampleActions(net, batch, nfe, gen);
     if (i >= 3) times.push_back(Ms(t0, Clock::now()));
   }
-  return Median(times);
+  return bench::Median(times);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/median.h"
 #include "perturbations/factor.h"
 #include "perturbations/task_factors.h"
 #include "perturbations/textures.h"
@@ -33,12 +34,6 @@ double Ms(Clock::time_point since) { return 1e3 * std::chrono::duration<double>(
 struct Costs {
   double reset_ms = 0, observe_ms = 0;  // medians over the episodes: this VM's timings have spikes
 };
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2);
-}
 
 // Every configuration's world is built first and the episodes are run round-robin across them
 // (episode k of each, then k + 1), so that a slow spell of the machine falls on all of them alike.
@@ -69,7 +64,7 @@ std::vector<Costs> Measure(const std::string& task, const std::vector<std::vecto
     }
   }
   std::vector<Costs> out;
-  for (const World& w : worlds) out.push_back({Median(w.reset), Median(w.observe)});
+  for (const World& w : worlds) out.push_back({bench::Median(w.reset), bench::Median(w.observe)});
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "bench/median.h"
 #include "sim/example_scene.h"
 #include "sim/observation.h"
 #include "sim/renderer.h"
@@ -17,11 +18,6 @@ namespace {
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 void BenchObservation(Scene& scene, Simulation& sim, const char* label, RenderOptions options) {
   Renderer renderer(scene, options);
   for (int i = 0; i < 10; ++i) Observe(sim, renderer);  // warm-up (shader compilation)
@@ -32,7 +28,8 @@ void BenchObservation(Scene& scene, Simulation& sim, const char* label, RenderOp
     const Observation o = Observe(sim, renderer);
     ms.push_back(1e3 * Seconds(t0, Clock::now()));
   }
-  std::printf("%-58s median %6.2f ms  (min %.2f)\n", label, Median(ms), *std::min_element(ms.begin(), ms.end()));
+  std::printf("%-58s median %6.2f ms  (min %.2f)\n", label, mjbench::bench::Median(ms),
+              *std::min_element(ms.begin(), ms.end()));
 }
 
 // Physics: the robot and the table (plus resting blocks), the arm tracking a moving target.
