@@ -87,9 +87,8 @@ ExpertOutcome RunExpertEpisode(tasks::TaskWorld& world, int variation, uint64_t 
   std::string warning;
   const int warnings = sim::TakeMujocoWarnings(&warning);
   if (!run.success) {
-    // The expert goes on past an unsettled action: only another status of the last one stopped it.
-    const bool action_failed = !run.results.empty() && !run.results.back().ok() &&
-                               run.results.back().status != planner::ActionStatus::kUnsettled;
+    // The expert goes on past an action that ran unsettled: only one that did not run stopped it.
+    const bool action_failed = !run.results.empty() && !run.results.back().ran();
     out.reason = action_failed ? planner::ActionStatusName(run.results.back().status) : "not_solved";
     out.detail = run.failure;
   } else if (warnings > 0) {

@@ -102,6 +102,8 @@ struct ActionResult {
   uint64_t collision_checks = 0;      // configurations the planner checked
   std::vector<Eigen::VectorXd> path;  // joint waypoints executed
   bool ok() const { return status == ActionStatus::kOk; }
+  // The arm executed it: ok, or unsettled at the end. An episode (and the expert) goes on after it.
+  bool ran() const { return status == ActionStatus::kOk || status == ActionStatus::kUnsettled; }
 };
 
 // Executes keyframe actions on Simulations of one Scene, reusing its IK solver and collision

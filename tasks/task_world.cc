@@ -239,14 +239,13 @@ TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& bef
     // An action the arm executed without settling (pushing a heavy object, pressing on something)
     // is not a failure in an evaluation (benchmark::EpisodeRunner) nor in RLBench, which has no
     // settle check: the expert goes on too, and the task's condition decides.
-    if (s.action.status == planner::ActionStatus::kUnsettled) {
-      unsettled.push_back("keyframe " + std::to_string(i) + " unsettled: " + s.action.message);
-    } else if (!s.action.ok()) {
+    if (!s.action.ran()) {
       run.failure =
           "keyframe " + std::to_string(i) + ": " + planner::ActionStatusName(s.action.status) + ": " + s.action.message;
       for (const std::string& u : unsettled) run.failure += "; " + u;
       return run;
     }
+    if (!s.action.ok()) unsettled.push_back("keyframe " + std::to_string(i) + " unsettled: " + s.action.message);
     if (s.success) {  // solved: an evaluation would end the episode here too
       run.success = true;
       run.keyframes.resize(i + 1);
