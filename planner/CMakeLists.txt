@@ -10,10 +10,12 @@ find_package(Boost REQUIRED)
 add_library(mjbench_planner
   action.cc
   collision.cc
+  fcl_shapes.cc
   ik.cc
   motion.cc
   scratch.cc
-  trajectory.cc)
+  trajectory.cc
+  volume_overlap.cc)
 target_include_directories(mjbench_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mjbench_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIR} ${Boost_INCLUDE_DIRS})
 target_link_libraries(mjbench_planner PUBLIC mjbench_sim PRIVATE ${OMPL_LIBRARY} fcl)

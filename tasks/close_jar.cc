@@ -5,8 +5,9 @@
 // grasped. RLBench's condition is NothingGrasped + DetectedCondition(lid, success), with the
 // sensor just above the target jar; it is known to be wrong (3DDA), and the fork's PR #1 replaces
 // it with the detection alone. We keep both, RLBench's original: our expert lets go of the lid,
-// and a lid still held over the mouth is not a closed jar. The volume is where the centre of a
-// lid sitting on the neck is.
+// and a lid still held over the mouth is not a closed jar. The volume has the sensor's size and its
+// height relative to the jar's top; the lid counts when any part of it is inside (RLBench's
+// detection).
 //
 // Simplified: the jars are static parts of the task base at fixed places (RLBench spawns them in
 // a boundary; the target jar is drawn per episode here), the lid is a plain disc that sits on the
@@ -149,9 +150,10 @@ class CloseJar : public Task {
   }
 
   ConditionPtr Success(const Episode& e) const override {
-    // Where a lid sitting on the neck has its centre, with room for a tilt.
-    const Volume on_mouth{kJars[e.choice.at("target")], sim::Vec3(0, 0, kMouthZ + kLidHalfHeight),
-                          sim::Vec3(0.015, 0.015, 0.02)};
+    // RLBench's `success` sensor: 0.05 x 0.05 x 0.02 m over the jar's axis, from 9 mm below the
+    // jar's top to 11 mm above it, so a lid on the mouth reaches into it and one on the table does not.
+    const Volume on_mouth{kJars[e.choice.at("target")], sim::Vec3(0, 0, kMouthZ + 0.001),
+                          sim::Vec3(0.025, 0.025, 0.01)};
     return AllOf({Detected("lid", on_mouth), NothingGrasped()});
   }
 

@@ -3,10 +3,23 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planner/volume_overlap.h"
 #include "sim/gripper.h"
 
 namespace mjbench::tasks {
 namespace {
+
+planner::SolidVolume WorldVolume(const sim::Simulation& sim, const Volume& volume) {
+  sim::Pose frame;
+  if (volume.body != "world") frame = sim.BodyPose(sim.scene().BodyId(volume.body));
+  planner::SolidVolume out;
+  out.shape =
+      volume.shape == Volume::Shape::kBox ? planner::SolidVolume::Shape::kBox : planner::SolidVolume::Shape::kCylinder;
+  out.pose.linear() = (frame.orientation * volume.orientation).toRotationMatrix();
+  out.pose.translation() = frame.position + frame.orientation * volume.centre;
+  out.half_extents = volume.half_extents;
+  return out;
+}
 
 int JointId(const sim::Simulation& sim, const std::string& name) {
   const int id = mj_name2id(sim.model(), mjOBJ_JOINT, name.c_str());
@@ -40,12 +53,13 @@ class DetectedCondition : public Condition {
   DetectedCondition(std::vector<std::string> bodies, Volume volume, int n, bool negated)
       : bodies_(std::move(bodies)), volume_(std::move(volume)), n_(n), negated_(negated) {}
   void Reset(const sim::Simulation& sim) override {
-    ids_.clear();
-    for (const std::string& b : bodies_) ids_.push_back(sim.scene().BodyId(b));
+    overlaps_.clear();
+    for (const std::string& b : bodies_) overlaps_.emplace_back(sim.model(), sim.scene().BodyId(b));
   }
   bool Met(const sim::Simulation& sim) override {
+    const planner::SolidVolume volume = WorldVolume(sim, volume_);
     int inside = 0;
-    for (int id : ids_) inside += VolumeContains(sim, volume_, sim.BodyPose(id).position) ? 1 : 0;
+    for (planner::BodyOverlap& body : overlaps_) inside += body.Overlaps(sim.data(), volume) ? 1 : 0;
     return (inside >= n_) != negated_;
   }
   std::string Describe() const override {
@@ -59,7 +73,7 @@ class DetectedCondition : public Condition {
   Volume volume_;
   int n_;
   bool negated_;
-  std::vector<int> ids_;
+  std::vector<planner::BodyOverlap> overlaps_;
 };
 
 class NothingGraspedCondition : public Condition {
@@ -137,13 +151,17 @@ class AnyOfCondition : public Condition {
 
 }  // namespace
 
+Volume Cylinder(const std::string& body, const sim::Vec3& centre, double radius, double half_height,
+                const sim::Quat& orientation) {
+  return Volume{.body = body,
+                .centre = centre,
+                .half_extents = sim::Vec3(radius, radius, half_height),
+                .orientation = orientation,
+                .shape = Volume::Shape::kCylinder};
+}
+
 bool VolumeContains(const sim::Simulation& sim, const Volume& volume, const sim::Vec3& point) {
-  sim::Vec3 local = point;
-  if (volume.body != "world") {
-    const sim::Pose frame = sim.BodyPose(sim.scene().BodyId(volume.body));
-    local = frame.orientation.conjugate() * (point - frame.position);
-  }
-  return ((local - volume.centre).cwiseAbs().array() <= volume.half_extents.array()).all();
+  return WorldVolume(sim, volume).Contains(point);
 }
 
 ConditionPtr JointMoved(const std::string& joint, double threshold) {

@@ -24,22 +24,30 @@ class Condition {
 };
 using ConditionPtr = std::shared_ptr<Condition>;
 
-// An oriented box fixed to a body (RLBench's proximity sensor volume): centre and half extents in
-// the body's frame ("world" for a fixed volume).
+// RLBench's proximity-sensor volume, fixed to a body ("world" for a fixed volume): an oriented box
+// or a cylinder, with its centre, orientation and half extents in the body's frame. A cylinder's
+// axis is the volume's z; its radius is half_extents.x() and its half height half_extents.z().
 struct Volume {
+  enum class Shape { kBox, kCylinder };
   std::string body = "world";
   sim::Vec3 centre = sim::Vec3::Zero();
   sim::Vec3 half_extents = sim::Vec3::Constant(0.01);
+  sim::Quat orientation = sim::Quat::Identity();
+  Shape shape = Shape::kBox;
 };
+Volume Cylinder(const std::string& body, const sim::Vec3& centre, double radius, double half_height,
+                const sim::Quat& orientation = sim::Quat::Identity());
 
 // True when a world point lies in the volume at the simulation's current state.
 bool VolumeContains(const sim::Simulation& sim, const Volume& volume, const sim::Vec3& point);
 
 // |q - q_at_reset| > threshold for a hinge (rad) or slide (m) joint.
 ConditionPtr JointMoved(const std::string& joint, double threshold);
-// The body's origin is inside the volume.
+// RLBench's DetectedCondition: some part of the body's collision geometry (its own geoms and those
+// of the bodies fixed to it) is inside the volume, touching included. A body without collision
+// geoms (a frame, such as the tool point) counts by its origin.
 ConditionPtr Detected(const std::string& body, const Volume& volume, bool negated = false);
-// At least n of the bodies' origins are inside the volume.
+// At least n of the bodies are detected in the volume, each as Detected() says.
 ConditionPtr DetectedSeveral(const std::vector<std::string>& bodies, const Volume& volume, int n);
 ConditionPtr NothingGrasped();
 ConditionPtr Grasped(const std::string& body);

@@ -104,7 +104,8 @@ class ReachAndDrag : public Task {
   }
 
   ConditionPtr Success(const Episode&) const override {
-    return Detected("cube", Volume{"target", sim::Vec3(0, 0, 0.03), sim::Vec3(kSquareHalf, kSquareHalf, 0.03)});
+    // RLBench's success0 sensor: the target square's 0.1 m side, 0.01 m thick about the table top.
+    return Detected("cube", Volume{"target", sim::Vec3::Zero(), sim::Vec3(kSquareHalf, kSquareHalf, 0.005)});
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {

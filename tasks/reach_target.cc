@@ -61,8 +61,8 @@ class ReachTarget : public Task {
   }
 
   ConditionPtr Success(const Episode& e) const override {
-    Volume target{"target", sim::Vec3::Zero(), sim::Vec3::Constant(kRadius)};
-    return Detected(e.scene().robot_description().tool_link, target);
+    // RLBench's `success` sensor: a cylinder of radius 0.05 m, 0.08 m tall, centred on the target.
+    return Detected(e.scene().robot_description().tool_link, Cylinder("target", sim::Vec3::Zero(), 0.05, 0.04));
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {

@@ -135,9 +135,9 @@ class StackBlocks : public Task {
   }
 
   ConditionPtr Success(const Episode& e) const override {
-    // A column over the platform's centre, tall enough for four blocks, narrower than two blocks
-    // side by side: n target blocks inside it are a stack.
-    const Volume column{"stack_platform", sim::Vec3(0, 0, kPlatformTop + 0.1), sim::Vec3(0.02, 0.02, 0.1)};
+    // RLBench's stack_blocks_success sensor: a 0.01 m square column 0.2 m tall on the platform's
+    // centre; n target blocks touching it are a stack.
+    const Volume column{"stack_platform", sim::Vec3(0, 0, kPlatformTop + 0.1), sim::Vec3(0.005, 0.005, 0.1)};
     std::vector<std::string> targets;
     for (int k = 0; k < kPerColour; ++k) targets.push_back(Block(true, k));
     return AllOf({DetectedSeveral(targets, column, Count(e.variation())), NothingGrasped()});

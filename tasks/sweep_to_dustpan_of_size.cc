@@ -186,8 +186,10 @@ class SweepToDustpanOfSize : public Task {
 
   ConditionPtr Success(const Episode& e) const override {
     const PanSize& s = kPans[e.variation()];
-    const double h = 0.025;
-    const Volume inside{Pan(e.variation()), sim::Vec3(0, 0, kFloorTop + h), sim::Vec3(s.depth / 2, s.width / 2, h)};
+    // RLBench's success_tall / success_short sensors: the pan's floor, 0.05 / 0.03 m high; a dirt
+    // flake touching it counts.
+    const double h = s.wall_height < 0.05 ? 0.015 : 0.025;
+    const Volume inside{Pan(e.variation()), sim::Vec3(0, 0, h), sim::Vec3(s.depth / 2, s.width / 2, h)};
     std::vector<ConditionPtr> all;
     for (int k = 0; k < kDirt; ++k) all.push_back(Detected(Dirt(k), inside));
     return AllOf(all);
