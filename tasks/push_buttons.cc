@@ -1,14 +1,20 @@
 // push_buttons: push one, two or three coloured buttons in the named order (RLBench's
 // push_buttons, FORK rlbench/tasks/push_buttons.py).
 //
-// Three buttons stand inside a boundary on the table, at least 0.1 m apart. Each has a base of its
-// colour and a red top plate on a sprung slide joint. The 50 variations walk the colour
+// Laid out as RLBench's scene file has it: three buttons, each a 0.1 m square base of its colour
+// (0.021 m tall, sunk 2 mm into the table) under a red round plate (0.056 m across) on a slide
+// joint with 10 mm of travel, are dropped one by one into a 0.516 x 0.678 m boundary centred on
+// the task base (RLBench's SpawnBoundary: any yaw, footprints apart, centres at least 0.1 m
+// apart). RLBench drives the plate's joint with a position-controlled motor back to its upper
+// stop; here a spring preloaded against that stop does the same. The 50 variations walk the colour
 // permutations of RLBench's colours without red and lime (18, itertools order): variation i colours
-// the buttons with permutation i / 3 and asks for the first 1 + i % 3 of them, in order. Success:
-// each asked-for button's joint moved by more than 1 mm, in order.
-//
-// Simplified: RLBench turns a pressed button's plate green from its per-step code; tasks here have
-// no per-step hook, so the plates stay red.
+// the buttons with permutation i / 3 and asks for the first 1 + i % 3 of them, in order; as in
+// RLBench, the buttons not asked for are then recoloured with distinct colours drawn from the 18
+// less the asked-for ones, so only the named colours are fixed by the variation. Success:
+// each asked-for button's joint moved by more than 1 mm, in order. As in RLBench's step(), a
+// button's plate turns from red to lime once it was pushed down by more than 1 mm, and stays lime
+// for the rest of the episode.
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -16,20 +22,27 @@
 #include "tasks/parts/geometry.h"
 #include "tasks/parts/hand.h"
 #include "tasks/parts/reach.h"
+#include "tasks/parts/spawn_boundary.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
 constexpr int kButtons = 3;
-constexpr double kBaseRadius = 0.04;
-constexpr double kBaseHeight = 0.025;
-constexpr double kPlateRadius = 0.026;
-constexpr double kPlateHeight = 0.012;
-constexpr double kTravel = 0.012;                       // how far the plate can sink into the base
-constexpr double kPress = 0.006;                        // how far the expert pushes it
-constexpr double kMinDistance = 0.1;                    // RLBench's SpawnBoundary min_distance
-constexpr double kBoundaryX = 0.12, kBoundaryY = 0.15;  // half sizes of the spawn boundary
+const sim::Vec3 kBaseHalf(0.05, 0.05, 0.0105);
+constexpr double kBaseCentreZ = 0.0085;  // on the button's origin, which is on the table
+constexpr double kPlateRadius = 0.028;
+// The plate and its wrap (RLBench's topPlate and wrap, which move and light together) as one
+// cylinder from kPlateBottomZ up, at the joint's upper stop.
+constexpr double kPlateBottomZ = 0.0204;
+constexpr double kPlateHeight = 0.01;
+constexpr double kTravel = 0.010;                           // the joint's range [-0.007, 0.003]
+constexpr double kPress = 0.006;                            // how far the expert pushes it
+constexpr double kMinDistance = 0.1;                        // RLBench's SpawnBoundary min_distance
+const Eigen::Vector2d kBoundaryHalf(0.516 / 2, 0.678 / 2);  // push_buttons_boundary
+constexpr double kPressedBy = 0.001;                        // RLBench's JointCondition threshold
+const sim::Rgba kUnpressed = {1, 0, 0, 1};                  // red
+const sim::Rgba kPressed = {0, 1, 0, 1};                    // lime
 
 // RLBench's colours less red and lime: a pressed plate is lit in those.
 std::vector<int> ButtonColors() {
@@ -81,18 +94,14 @@ class PushButtons : public Task {
   }
 
   void Build(sim::SceneBuilder&, sim::Body& base) const override {
-    const sim::Rgba red = {1, 0, 0, 1};
     for (int k = 0; k < kButtons; ++k) {
       sim::Body button;
       button.name = Button(k);
-      button.geoms.push_back(parts::Cylinder({.name = Button(k) + "_base",
-                                              .radius = kBaseRadius,
-                                              .half_length = kBaseHeight / 2,
-                                              .pos = {0, 0, kBaseHeight / 2},
-                                              .rgba = {0.5, 0.5, 0.5, 1}}));
+      button.geoms.push_back(parts::Box(
+          {.name = Button(k) + "_base", .half = kBaseHalf, .pos = {0, 0, kBaseCentreZ}, .rgba = {0.5, 0.5, 0.5, 1}}));
       sim::Body plate;
       plate.name = Button(k) + "_plate";
-      plate.pos = sim::Vec3(0, 0, kBaseHeight);
+      plate.pos = sim::Vec3(0, 0, kPlateBottomZ);
       // A spring preloaded against the upper stop: its rest position (springref) lies above the
       // joint's range, so the plate sits up with a force (0.45 N, twice its weight) and a press
       // has to overcome it, like a real button.
@@ -107,7 +116,7 @@ class PushButtons : public Task {
                                              .radius = kPlateRadius,
                                              .half_length = kPlateHeight / 2,
                                              .pos = {0, 0, kPlateHeight / 2},
-                                             .rgba = red,
+                                             .rgba = kUnpressed,
                                              .mass = 0.02}));
       button.children.push_back(plate);
       base.children.push_back(button);
@@ -115,30 +124,46 @@ class PushButtons : public Task {
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
-    const auto colors = Permutation(e.variation() / kButtons);
-    std::vector<sim::Vec3> placed;
+    const int asked = 1 + e.variation() % kButtons;
+    std::array<int, kButtons> colors = Permutation(e.variation() / kButtons);
+    std::vector<int> spare = ButtonColors();
+    for (int k = 0; k < asked; ++k) spare.erase(std::find(spare.begin(), spare.end(), colors[k]));
+    for (int k = asked; k < kButtons; ++k) {
+      const auto pick = spare.begin() + static_cast<long>(rng.Below(spare.size()));
+      colors[k] = *pick;
+      spare.erase(pick);
+    }
+    parts::SpawnBoundary boundary(Eigen::Vector2d::Zero(), kBoundaryHalf);
     for (int k = 0; k < kButtons; ++k) {
       e.SetGeomColor(Button(k) + "_base", kColors[colors[k]].rgba());
-      sim::Vec3 p;
-      for (int tries = 0;; ++tries) {
-        if (tries > 100) throw PlacementError("buttons do not fit the boundary");
-        p = sim::Vec3(rng.Uniform(-kBoundaryX, kBoundaryX), rng.Uniform(-kBoundaryY, kBoundaryY), 0.0);
-        bool far = true;
-        for (const sim::Vec3& q : placed) far &= (p - q).norm() >= kMinDistance;
-        if (far) break;
-      }
-      placed.push_back(p);
-      if (k < 1 + e.variation() % kButtons) parts::RequireReach(e, e.ToWorld(p));
+      const parts::SpawnBoundary::Placement at = boundary.Place(rng, kBaseHalf.head<2>(), kMinDistance);
+      const sim::Vec3 p(at.position.x(), at.position.y(), 0.0);
+      if (k < asked) parts::RequireReach(e, e.ToWorld(p));
       // The buttons are children of the task base: PlaceStatic writes the pose in its frame.
-      e.PlaceStatic(Button(k), p, sim::Quat::Identity());
+      e.PlaceStatic(Button(k), p, parts::Yaw(at.yaw));
       e.SetJoint(Button(k) + "_joint", 0.0);
     }
   }
 
   ConditionPtr Success(const Episode& e) const override {
     std::vector<ConditionPtr> pushed;
-    for (int k = 0; k < 1 + e.variation() % kButtons; ++k) pushed.push_back(JointMoved(Button(k) + "_joint", 0.001));
+    for (int k = 0; k < 1 + e.variation() % kButtons; ++k) {
+      pushed.push_back(JointMoved(Button(k) + "_joint", kPressedBy));
+    }
     return AllOf(pushed, /*order_matters=*/true);
+  }
+
+  // A plate starts at its upper stop (joint 0, where InitEpisode puts it and the preloaded spring
+  // holds it), so a push of more than kPressedBy is a joint value below -kPressedBy. Every
+  // button lights, asked for or not, as RLBench's plates do; a lit plate is not set again.
+  void Tick(Episode& e) const override {
+    for (int k = 0; k < kButtons; ++k) {
+      const std::string lit = Button(k) + "_lit";
+      if (e.choice.count(lit) == 0 && e.Joint(Button(k) + "_joint") < -kPressedBy) {
+        e.SetGeomColor(Button(k) + "_top", kPressed);
+        e.choice[lit] = 1;
+      }
+    }
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {

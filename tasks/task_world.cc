@@ -214,12 +214,17 @@ Episode& TaskWorld::Reset(int variation, uint64_t seed) {
 
 bool TaskWorld::Success() { return success_ && success_->Met(*sim_); }
 
+void TaskWorld::Tick() {
+  task_->Tick(*episode_);
+  if (observer_) observer_(*sim_);
+}
+
 StepOutcome TaskWorld::Step(const planner::KeyframeAction& action) {
   StepOutcome out;
   executor_->options().seed = episode_->seed() * 1000003ull + static_cast<uint64_t>(steps_);
   bool solved = false;
-  out.action = executor_->Execute(*sim_, action, [&](const sim::Simulation& s) {
-    if (observer_) observer_(s);
+  out.action = executor_->Execute(*sim_, action, [&](const sim::Simulation&) {
+    Tick();
     solved = solved || Success();
     return solved;
   });
@@ -254,7 +259,7 @@ TaskWorld::ExpertRun TaskWorld::RunExpert(const std::function<void(size_t)>& bef
   }
   for (int tick = 0; tick < 10 && !run.success; ++tick) {
     sim_->Step(options_.action.tracking.control_interval_steps);
-    if (observer_) observer_(*sim_);
+    Tick();
     run.success = Success();
   }
   if (!run.success) {

@@ -96,7 +96,8 @@ class TaskWorld {
   // Executes one keyframe action; success is checked at every control tick and ends it early.
   StepOutcome Step(const planner::KeyframeAction& action);
   int steps_taken() const { return steps_; }
-  // Called at every control tick while actions execute (demo recording, videos).
+  // Called at every control tick while actions execute (demo recording, videos), after the task's
+  // Tick().
   void set_tick_observer(std::function<void(const sim::Simulation&)> observer) { observer_ = std::move(observer); }
 
   struct ExpertRun {
@@ -112,6 +113,9 @@ class TaskWorld {
 
  private:
   void PlaceBase(sim::Rng& rng);
+  // What runs after the physics of every control tick of an episode: the task's Tick(), then the
+  // tick observer.
+  void Tick();
   // "" when every expert keyframe is reachable (and, unless it ignores collisions, collision-free
   // against the static scene and the modifiers' obstacles; a keyframe that ignores collisions must
   // not run the arm into an obstacle on its way), else why not.

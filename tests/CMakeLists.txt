@@ -49,6 +49,7 @@ foreach(source ${MJBENCH_TASK_TESTS})
 endforeach()
 mjbench_test(tasks_test tasks_test.cc mjbench_tasks)
 mjbench_test(conditions_test conditions_test.cc mjbench_tasks)
+mjbench_test(spawn_boundary_test spawn_boundary_test.cc mjbench_tasks)
 mjbench_test(tasks_demo_test tasks_demo_test.cc mjbench_tasks)
 # The demo tests write malformed HDF5 files with HDF5 itself.
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -1,5 +1,7 @@
 // push_buttons: the buttons must be pushed in the named order; a distractor does not count.
 #include <algorithm>
+#include <set>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -66,6 +68,52 @@ TEST(PushButtonsTest, DistractorButtonDoesNotSolve) {
   EXPECT_FALSE(solved);
   EXPECT_FALSE(world.Success());
   EXPECT_LT(lowest, before - 0.001);  // the distractor was pressed
+}
+
+// The plate's colour as the renderer sees it (the model's geom rgba, which the scene's edits write).
+sim::Rgba PlateColor(TaskWorld& world, int k) {
+  const mjModel* m = world.scene().model();
+  const int g = mj_name2id(m, mjOBJ_GEOM, ("button" + std::to_string(k) + "_top").c_str());
+  return {m->geom_rgba[4 * g], m->geom_rgba[4 * g + 1], m->geom_rgba[4 * g + 2], m->geom_rgba[4 * g + 3]};
+}
+
+TEST(PushButtonsTest, APushedPlateTurnsLimeUntilTheNextReset) {
+  const sim::Rgba red = {1, 0, 0, 1}, lime = {0, 1, 0, 1};
+  TaskWorld world(MakeTask("push_buttons"));
+  const uint64_t seed = EpisodeSeed("push_buttons", Split::kTest, 5);
+  world.Reset(2, seed);  // variation 2: all three, in order
+  const auto keys = world.task().Expert(world.episode());
+  ASSERT_EQ(keys.size(), 9u);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(PlateColor(world, k), red) << k;
+  bool solved = false;
+  PressButton(world, keys, 1, &solved);  // out of order: lit all the same, as in RLBench
+  EXPECT_EQ(PlateColor(world, 1), lime);
+  EXPECT_EQ(PlateColor(world, 0), red);
+  EXPECT_EQ(PlateColor(world, 2), red);
+  // The plate sprang back up and stays lit.
+  EXPECT_GT(world.episode().Joint("button1_joint"), -0.001);
+  EXPECT_EQ(PlateColor(world, 1), lime);
+  world.Reset(2, seed);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(PlateColor(world, k), red) << k;
+}
+
+TEST(PushButtonsTest, ButtonsNotAskedForTakeOtherColoursThanTheAskedOnes) {
+  TaskWorld world(MakeTask("push_buttons"));
+  const mjModel* m = world.scene().model();
+  auto base_color = [&](int k) {
+    const int g = mj_name2id(m, mjOBJ_GEOM, ("button" + std::to_string(k) + "_base").c_str());
+    return sim::Rgba{m->geom_rgba[4 * g], m->geom_rgba[4 * g + 1], m->geom_rgba[4 * g + 2], 1.0};
+  };
+  std::set<std::vector<double>> second_colours;
+  for (uint64_t i = 0; i < 6; ++i) {
+    world.Reset(0, EpisodeSeed("push_buttons", Split::kTest, i));  // variation 0: one button asked for
+    const sim::Rgba asked = base_color(0);
+    EXPECT_NE(base_color(1), asked);
+    EXPECT_NE(base_color(2), asked);
+    EXPECT_NE(base_color(1), base_color(2));
+    second_colours.insert({base_color(1)[0], base_color(1)[1], base_color(1)[2]});
+  }
+  EXPECT_GT(second_colours.size(), 1u);  // drawn per episode, not fixed by the variation
 }
 
 }  // namespace

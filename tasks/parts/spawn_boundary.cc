@@ -1,0 +1,69 @@
+#include "tasks/parts/spawn_boundary.h"
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "tasks/task.h"
+
+namespace mjbench::tasks::parts {
+namespace {
+
+constexpr int kMaxTries = 100;  // RLBench's SpawnBoundary.MAX_SAMPLES
+
+Eigen::Matrix2d Rotation(double yaw) { return Eigen::Rotation2Dd(yaw).toRotationMatrix(); }
+
+// Do two turned rectangles overlap? Separating axes: the four edge directions.
+bool Overlap(const Eigen::Vector2d& pa, double ya, const Eigen::Vector2d& ha, const Eigen::Vector2d& pb, double yb,
+             const Eigen::Vector2d& hb) {
+  const Eigen::Matrix2d ra = Rotation(ya), rb = Rotation(yb);
+  const Eigen::Vector2d d = pb - pa;
+  for (const Eigen::Matrix2d* r : {&ra, &rb}) {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d axis = r->col(k);
+      const double reach_a = std::abs(ra.col(0).dot(axis)) * ha.x() + std::abs(ra.col(1).dot(axis)) * ha.y();
+      const double reach_b = std::abs(rb.col(0).dot(axis)) * hb.x() + std::abs(rb.col(1).dot(axis)) * hb.y();
+      if (std::abs(d.dot(axis)) >= reach_a + reach_b) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+SpawnBoundary::SpawnBoundary(const Eigen::Vector2d& centre, const Eigen::Vector2d& half_size)
+    : centre_(centre), half_size_(half_size) {}
+
+SpawnBoundary::Placement SpawnBoundary::Place(sim::Rng& rng, const Eigen::Vector2d& footprint_half, double min_distance,
+                                              double min_yaw, double max_yaw) {
+  int boundary_fails = kMaxTries, collision_fails = kMaxTries;
+  while (boundary_fails > 0 && collision_fails > 0) {
+    Placement p;
+    p.yaw = rng.Uniform(min_yaw, max_yaw);
+    const Eigen::Matrix2d r = Rotation(p.yaw);
+    const Eigen::Vector2d box = r.cwiseAbs() * footprint_half;  // half sizes of the turned footprint's box
+    if ((box.array() > half_size_.array()).any()) {
+      --boundary_fails;
+      continue;
+    }
+    const Eigen::Vector2d room = half_size_ - box;
+    p.position = centre_ + Eigen::Vector2d(rng.Uniform(-room.x(), room.x()), rng.Uniform(-room.y(), room.y()));
+    bool collides = false, too_close = false;
+    for (const Placed& q : placed_) {
+      collides = collides || Overlap(p.position, p.yaw, footprint_half, q.at.position, q.at.yaw, q.half);
+      too_close = too_close || (p.position - q.at.position).norm() < min_distance;
+    }
+    if (collides) {
+      --collision_fails;
+    } else if (too_close) {
+      --boundary_fails;  // as RLBench counts it
+    } else {
+      placed_.push_back({p, footprint_half});
+      return p;
+    }
+  }
+  throw PlacementError(boundary_fails <= 0 ? "an object does not fit the spawn boundary"
+                                           : "an object collides with the others in the spawn boundary");
+}
+
+}  // namespace mjbench::tasks::parts
