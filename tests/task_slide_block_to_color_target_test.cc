@@ -12,7 +12,7 @@ namespace {
 TEST(SlideBlockToColorTargetTest, WrongSquareDoesNotSolve) {
   TaskWorld world(MakeTask("slide_block_to_color_target"));
   int checked = 0;
-  for (int k = 0; k < 8; ++k) {
+  for (int k = 0; k < 16; ++k) {
     const int variation = k % 4;
     const uint64_t seed = EpisodeSeed("slide_block_to_color_target", Split::kTest, 10 + k);
     world.Reset(variation, seed);
@@ -23,11 +23,11 @@ TEST(SlideBlockToColorTargetTest, WrongSquareDoesNotSolve) {
     bool ran = true, solved = false;
     for (const auto& key : world.task().Expert(other)) {
       const StepOutcome s = world.Step(key);
-      ran &= s.action.ok();
+      ran &= s.action.ran();  // pushing a block may end unsettled
       solved |= s.success;
       if (!ran) break;
     }
-    if (!ran) continue;  // that push is out of reach in this scene
+    if (!ran) continue;  // that push is out of reach in this scene (only the asked one is checked at reset)
     ++checked;
     EXPECT_FALSE(solved) << "variation " << variation << " pushed to " << wrong;
     EXPECT_FALSE(world.Success());
@@ -36,7 +36,7 @@ TEST(SlideBlockToColorTargetTest, WrongSquareDoesNotSolve) {
     there->Reset(world.sim());
     EXPECT_TRUE(there->Met(world.sim())) << "variation " << variation << " pushed to " << wrong;
   }
-  EXPECT_GE(checked, 5);
+  EXPECT_GE(checked, 8);
 }
 
 }  // namespace
