@@ -6,34 +6,41 @@
 // RLBench draws two distractor colours but indexes its colour list with the block's index / 4,
 // so all four distractors get the same colour; we do the same (one colour, never the target's).
 //
-// Simplified: RLBench samples the blocks in four spawn boundaries around the platform; we sample
-// them anywhere in a square of the task base around the platform, 0.1 m apart (RLBench's
-// min_distance), inside the spawn region and where the arm grasps from above comfortably. The
-// platform is a static plate of the task base, and the task base is kept nearer the middle of
-// the table than RLBench's whole workspace so that eight blocks fit around it within reach.
+// Laid out as RLBench's scene file has it: 5 cm blocks of 0.125 kg; the green platform, a static
+// 0.075 m square 0.05 m tall, at the task base; the eight blocks dropped (targets first, each with
+// any yaw, centres 0.1 m apart) into the file's four boundaries around the platform: 0.6 x 0.36 m
+// on either side (y = +-0.225) and 0.25 x 0.1 m in front of and behind it (x = +-0.175), with
+// RLBench's SpawnBoundary (parts/spawn_boundary.h). The blocks to be stacked must lie where the arm
+// grasps from above comfortably (a placement is drawn again otherwise), and the task base is kept
+// nearer the middle of the table than RLBench's whole workspace so that they often do.
 #include <algorithm>
 #include <cmath>
 
 #include "tasks/colors.h"
 #include "tasks/parts/geometry.h"
 #include "tasks/parts/grasp.h"
+#include "tasks/parts/reach.h"
+#include "tasks/parts/spawn_boundary.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
 namespace {
 
 constexpr int kPerColour = 4;
-constexpr double kHalf = 0.0225;  // blocks are 4.5 cm cubes
-constexpr double kBlockMass = 0.1;
-constexpr double kPlatformHalf = 0.05;
-constexpr double kPlatformHalfZ = 0.002;
+constexpr double kHalf = 0.025;  // blocks are 5 cm cubes
+constexpr double kBlockMass = 0.125;
+constexpr double kPlatformHalf = 0.0375;
+constexpr double kPlatformHalfZ = 0.025;
 constexpr double kPlatformTop = 2 * kPlatformHalfZ;
-constexpr double kSpawnHalf = 0.26;      // blocks within this square of the base frame...
-constexpr double kPlatformClear = 0.12;  // ...but away from the platform
-constexpr double kMinDistance = 0.1;     // RLBench's spawn min_distance
+constexpr double kMinDistance = 0.1;  // RLBench's spawn min_distance
 // Where a top-down grasp on the table is comfortable for the arm: from its base, in metres.
 constexpr double kMinReach = 0.32;
 constexpr double kMaxReach = 0.7;
+// stack_blocks_boundary0-3, in the task base's frame.
+const std::vector<parts::SpawnBoundary::Rectangle> kBoundaries = {{{0.0, 0.225}, {0.3, 0.18}},
+                                                                  {{0.0, -0.225}, {0.3, 0.18}},
+                                                                  {{0.175, 0.0}, {0.125, 0.05}},
+                                                                  {{-0.175, 0.0}, {0.125, 0.05}}};
 // MuJoCo 2.2's box-box test can report a metre-deep contact for a box that exactly touches the
 // table (some yaws), which launches it: blocks start this far above the table instead.
 constexpr double kSpawnLift = 0.0005;
@@ -110,26 +117,50 @@ class StackBlocks : public Task {
       e.SetBodyColor(Block(false, k), kColors[other].rgba());
     }
 
-    // Eight blocks on the table around the platform, 0.1 m apart, inside the spawn region.
-    const sim::Bounds region = sim::SpawnRegion();
-    std::vector<sim::Vec3> placed;
+    // The eight blocks into the four boundaries, targets first.
+    parts::SpawnBoundary boundary(kBoundaries);
     for (bool target : {true, false}) {
       for (int k = 0; k < kPerColour; ++k) {
-        sim::Vec3 p;
-        for (int tries = 0;; ++tries) {
-          if (tries > 200) throw PlacementError("the blocks do not fit around the platform");
-          const sim::Vec3 local(rng.Uniform(-kSpawnHalf, kSpawnHalf), rng.Uniform(-kSpawnHalf, kSpawnHalf), 0.0);
-          p = e.ToWorld(local);
-          p.z() = sim::TableGeometry::kTopZ + Half(e, Block(target, k)) + kSpawnLift;
-          const sim::Vec3 from_robot = p - e.scene().options().robot_base;
-          const double reach = std::hypot(from_robot.x(), from_robot.y());
-          bool ok = local.norm() > kPlatformClear && p.x() >= region.min.x() && p.x() <= region.max.x() &&
-                    p.y() >= region.min.y() && p.y() <= region.max.y() && reach > kMinReach && reach < kMaxReach;
-          for (const sim::Vec3& q : placed) ok &= (p - q).norm() > kMinDistance;
-          if (ok) break;
-        }
-        placed.push_back(p);
-        e.PlaceFree(Block(target, k), p, parts::Yaw(rng.Uniform(-M_PI, M_PI)));
+        const double half = Half(e, Block(target, k));
+        const parts::SpawnBoundary::Placement at = boundary.Place(rng, Eigen::Vector2d(half, half), kMinDistance);
+        sim::Vec3 p = e.ToWorld(sim::Vec3(at.position.x(), at.position.y(), 0.0));
+        p.z() = sim::TableGeometry::kTopZ + half + kSpawnLift;
+        e.PlaceFree(Block(target, k), p, e.ToWorld(parts::Yaw(at.yaw)));
+        if (target && k < Count(e.variation())) parts::RequireReach(e, p, kMinReach, kMaxReach);
+      }
+    }
+    e.sim().Forward();  // the poses just written, for the check
+    RequireStackClear(e);
+  }
+
+  // The blocks to stack (target blocks 0 .. n-1) in the order the expert fetches them: nearest to
+  // the platform first, while the stack is still lower than the hand and the arm.
+  static std::vector<int> StackOrder(const Episode& e) {
+    const sim::Vec3 platform = e.BodyPose("stack_platform").position;
+    std::vector<std::pair<double, int>> by_distance;
+    for (int k = 0; k < Count(e.variation()); ++k) {
+      by_distance.push_back({(e.BodyPose(Block(true, k)).position - platform).head<2>().norm(), k});
+    }
+    std::sort(by_distance.begin(), by_distance.end());
+    std::vector<int> order;
+    for (const auto& [distance, k] : by_distance) order.push_back(k);
+    return order;
+  }
+
+  // Every block but the first is fetched beside a stack taller than the hand's underside: a
+  // placement where the hand, turned either way square to such a block, would hit the stack is
+  // drawn again (RLBench's demo would fail and be drawn again too).
+  static void RequireStackClear(const Episode& e) {
+    const sim::Vec3 platform = e.BodyPose("stack_platform").position;
+    const std::vector<int> order = StackOrder(e);
+    for (size_t i = 1; i < order.size(); ++i) {
+      const sim::Pose block = e.BodyPose(Block(true, order[i]));
+      const sim::Vec3 x = block.orientation * sim::Vec3::UnitX();
+      const double square = std::atan2(x.y(), x.x());
+      const std::vector<parts::Column> stack = {{platform, kStackRadius}};
+      if (std::max(parts::GraspClearance(block.position, square, stack),
+                   parts::GraspClearance(block.position, square + M_PI / 2, stack)) < 0) {
+        throw PlacementError("a block to stack lies where the hand would hit the stack");
       }
     }
   }
@@ -152,7 +183,7 @@ class StackBlocks : public Task {
     const double table = sim::TableGeometry::kTopZ;
     // Sizes as scaled (COLOSSEUM's size factors): the platform's top, and each block's half edge.
     double stack_top = platform.z() + e.scene().BodyScale(e.scene().BodyId("stack_platform")) * kPlatformTop;
-    for (int k = 0; k < Count(e.variation()); ++k) {
+    for (int k : StackOrder(e)) {
       const double half = Half(e, Block(true, k));
       const sim::Pose block = e.BodyPose(Block(true, k));
       // Fingers square to the block; of its two such turns, the one whose hand misses the

@@ -32,7 +32,8 @@ TEST(StackBlocksTest, DistractorStackDoesNotSolve) {
     const sim::Pose b = e.BodyPose("distractor_block" + std::to_string(k));
     const sim::Vec3 x = b.orientation * sim::Vec3::UnitX();
     const sim::Quat down = TopDownGrasp(std::remainder(std::atan2(x.y(), x.x()), M_PI / 2));
-    const sim::Vec3 place(platform.x(), platform.y(), platform.z() + 0.004 + 0.0225 + 0.045 * k + 0.004);
+    // On the 0.05 m platform, 5 cm blocks, let go 4 mm above the one below.
+    const sim::Vec3 place(platform.x(), platform.y(), platform.z() + 0.05 + 0.025 + 0.05 * k + 0.004);
     const sim::Vec3 up(0, 0, 0.1);
     keys.push_back(Keyframe(b.position + up, down, true));
     keys.push_back(Keyframe(b.position, down, false, true));

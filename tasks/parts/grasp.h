@@ -18,5 +18,8 @@ struct Column {
 // farthest from the columns: the Panda's hand is 0.2 m wide across the opening and sits ~6 cm
 // above the tool point (hand.h), low enough to hit anything taller than that next to a small object.
 double ClearestGraspYaw(const sim::Vec3& grasp, const std::vector<double>& yaws, const std::vector<Column>& columns);
+// How far the hand of a top-down grasp of this yaw at `grasp` stays from the nearest column
+// (metres; negative: it would hit one).
+double GraspClearance(const sim::Vec3& grasp, double yaw, const std::vector<Column>& columns);
 
 }  // namespace mjbench::tasks::parts

@@ -1,6 +1,7 @@
 #include "tasks/parts/spawn_boundary.h"
 
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -32,22 +33,40 @@ bool Overlap(const Eigen::Vector2d& pa, double ya, const Eigen::Vector2d& ha, co
 }  // namespace
 
 SpawnBoundary::SpawnBoundary(const Eigen::Vector2d& centre, const Eigen::Vector2d& half_size)
-    : centre_(centre), half_size_(half_size) {}
+    : SpawnBoundary(std::vector<Rectangle>{{centre, half_size}}) {}
+
+SpawnBoundary::SpawnBoundary(std::vector<Rectangle> rectangles) : rectangles_(std::move(rectangles)) {
+  for (const Rectangle& r : rectangles_) total_area_ += 4 * r.half_size.x() * r.half_size.y();
+}
 
 SpawnBoundary::Placement SpawnBoundary::Place(sim::Rng& rng, const Eigen::Vector2d& footprint_half, double min_distance,
                                               double min_yaw, double max_yaw) {
   int boundary_fails = kMaxTries, collision_fails = kMaxTries;
   while (boundary_fails > 0 && collision_fails > 0) {
+    // One draw picks the rectangle by area (a single rectangle draws nothing).
+    const Rectangle* in = &rectangles_.back();
+    if (rectangles_.size() > 1) {
+      double pick = rng.Uniform() * total_area_;
+      for (const Rectangle& r : rectangles_) {
+        pick -= 4 * r.half_size.x() * r.half_size.y();
+        if (pick < 0) {
+          in = &r;
+          break;
+        }
+      }
+    }
+    const Eigen::Vector2d& centre = in->centre;
+    const Eigen::Vector2d& half_size = in->half_size;
     Placement p;
     p.yaw = rng.Uniform(min_yaw, max_yaw);
     const Eigen::Matrix2d r = Rotation(p.yaw);
     const Eigen::Vector2d box = r.cwiseAbs() * footprint_half;  // half sizes of the turned footprint's box
-    if ((box.array() > half_size_.array()).any()) {
+    if ((box.array() > half_size.array()).any()) {
       --boundary_fails;
       continue;
     }
-    const Eigen::Vector2d room = half_size_ - box;
-    p.position = centre_ + Eigen::Vector2d(rng.Uniform(-room.x(), room.x()), rng.Uniform(-room.y(), room.y()));
+    const Eigen::Vector2d room = half_size - box;
+    p.position = centre + Eigen::Vector2d(rng.Uniform(-room.x(), room.x()), rng.Uniform(-room.y(), room.y()));
     bool collides = false, too_close = false;
     for (const Placed& q : placed_) {
       collides = collides || Overlap(p.position, p.yaw, footprint_half, q.at.position, q.at.yaw, q.half);

@@ -1,9 +1,10 @@
 // RLBench's SpawnBoundary on a plane (rlbench/backend/spawn_boundary.py): objects are dropped one
-// by one at random inside a rectangle of the task base, each turned by a random yaw, kept wholly
-// inside the rectangle, clear of the objects placed before and at least `min_distance` from their
-// centres.
+// by one at random inside one of its rectangles of the task base, each turned by a random yaw, kept
+// wholly inside the rectangle, clear of the objects placed before and at least `min_distance` from
+// their centres.
 //
-// As RLBench does it, for each try: a yaw is drawn from [min_yaw, max_yaw]; the object's footprint
+// As RLBench does it, for each try: a rectangle is picked with a probability proportional to its
+// area; a yaw is drawn from [min_yaw, max_yaw]; the object's footprint
 // (its bounding rectangle, centred on its origin) turned by that yaw gives an axis-aligned box
 // that must fit in the boundary; the position is drawn uniformly where that box fits; the try
 // fails if the turned footprint overlaps one placed before, or the centres are closer than
@@ -12,7 +13,9 @@
 //
 // Simplified: RLBench tests the objects' actual shapes against each other; footprints here are
 // their bounding rectangles, which is exact for the boxes and squares tasks place and slightly
-// conservative for round objects.
+// conservative for round objects. RLBench checks an object only against those placed in the same
+// rectangle, so objects in two touching rectangles can start interpenetrating; here every object
+// placed is checked, whichever rectangle it went to (MuJoCo would launch interpenetrating boxes).
 #pragma once
 
 #include <vector>
@@ -25,8 +28,13 @@ namespace mjbench::tasks::parts {
 
 class SpawnBoundary {
  public:
-  // The rectangle's centre and half sizes, in the task base's frame (metres).
+  // A rectangle's centre and half sizes, in the task base's frame (metres).
+  struct Rectangle {
+    Eigen::Vector2d centre;
+    Eigen::Vector2d half_size;
+  };
   SpawnBoundary(const Eigen::Vector2d& centre, const Eigen::Vector2d& half_size);
+  explicit SpawnBoundary(std::vector<Rectangle> rectangles);
 
   struct Placement {
     Eigen::Vector2d position;  // the object's origin, in the task base's frame
@@ -43,7 +51,8 @@ class SpawnBoundary {
     Placement at;
     Eigen::Vector2d half;
   };
-  Eigen::Vector2d centre_, half_size_;
+  std::vector<Rectangle> rectangles_;
+  double total_area_ = 0.0;
   std::vector<Placed> placed_;
 };
 
