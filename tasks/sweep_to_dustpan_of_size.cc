@@ -1,19 +1,25 @@
 // sweep_to_dustpan_of_size: sweep the dirt into the tall or the short dustpan with the broom
 // (FORK rlbench/tasks/sweep_to_dustpan_of_size.py, new in the PerAct fork).
 //
-// Five flakes of dirt lie on the table; two dustpans face them, one on the robot's side of the
-// dirt and one beside it (which stands where is drawn per episode): a tall one (larger, high walls,
-// an upright pole) and a short one (smaller, low walls, a stub handle). A broom lies beyond the
-// dirt, its head on the table and its handle sloping up. Two variations: the dustpan's size.
-// Success: all five flakes' origins inside the chosen dustpan (on its floor, between its walls).
+// Laid out where RLBench's scene file has things, in the task base's frame: five flakes of dirt at
+// the file's fixed spots (0.05, -0.05), (0.025, 0), (0, -0.05), (0.05, 0) and (0, -0.075); the tall
+// dustpan (larger, high walls, an upright pole) centred at (0, -0.30) on the robot's right and the
+// short one (smaller, low walls, a stub handle) at (0.044, 0.203) on its left, both fixed and
+// facing the dirt. Two variations: the dustpan's size. Success: all five flakes detected on the
+// chosen dustpan's floor (a volume as wide and deep as the floor, 0.05 m high for the tall pan
+// and 0.03 m for the short one, as RLBench's success_tall / success_short).
 //
 // The dustpans' floors are raised 3 mm with a shallow ramp at the entry that the flakes slide up.
 // The expert grasps the handle from above, turns the broom so that its head faces the chosen
 // pan, lowers it behind the dirt and sweeps in one stroke: along the table, up the ramp, into
 // the pan. The sloping handle clears the dustpans' walls while the broom turns.
 //
-// Differences: the scene is ours (RLBench's is a scene file); the base turns by at most
-// +-pi/8 and stays near the table's middle so that the broom's strokes stay in reach.
+// Differences: the dustpans and the broom are ours (RLBench's are meshes: a pan 0.28 x 0.22 m, a
+// broom standing in a holder at the back left); the broom lies beyond the dirt, its head on the
+// table and its handle sloping up. RLBench turns the base by any yaw; here by at most +-pi/8, and
+// it stays near the table's middle, so that the broom's strokes stay in reach (with any yaw the
+// expert solved 47 of 50 training episodes, its arm pressing the broom into the table on the short
+// pan's side; with +-pi/8, 49).
 #include <algorithm>
 #include <cmath>
 
@@ -40,19 +46,21 @@ sim::Vec3 HandleAxis() { return sim::Vec3(std::cos(kHandleSlope), 0, std::sin(kH
 constexpr double kFloorTop = 0.003;
 constexpr double kRampLength = 0.02;
 constexpr double kWall = 0.004;  // half thickness
-constexpr double kEntry = 0.12;  // base origin to a pan's entry
 struct PanSize {
   const char* name;
   double depth, width, wall_height;
 };
 const PanSize kPans[] = {{"tall", 0.12, 0.21, 0.06}, {"short", 0.10, 0.18, 0.03}};
 
+// Where the pans' centres stand in the task base's frame, and their yaw (their x, from the entry in,
+// points away from the dirt).
+const sim::Vec3 kPanAt[] = {{-0.0008, -0.3013, 0}, {0.0435, 0.2032, 0}};
+const double kPanYaw[] = {-M_PI / 2, M_PI / 2};
+const sim::Vec3 kDirtAt[kDirt] = {{0.05, -0.05, 0}, {0.025, 0, 0}, {0, -0.05, 0}, {0.05, 0, 0}, {0, -0.075, 0}};
+
 std::string Pan(int k) { return std::string("dustpan_") + kPans[k].name; }
 double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 std::string Dirt(int k) { return "dirt" + std::to_string(k); }
-// The two places a dustpan can stand, as the direction from the dirt to it in the base frame:
-// on the robot's side, and to the left. Its entry faces the dirt.
-double SlotAngle(int slot) { return slot == 0 ? M_PI : M_PI / 2; }
 
 sim::Body MakePan(int k) {
   const PanSize& s = kPans[k];
@@ -156,27 +164,11 @@ class SweepToDustpanOfSize : public Task {
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
-    // Dirt in a patch narrower than the broom's head, at least 2.5 cm apart.
-    std::vector<sim::Vec3> placed;
     for (int k = 0; k < kDirt; ++k) {
-      sim::Vec3 p;
-      for (int tries = 0;; ++tries) {
-        if (tries > 200) throw PlacementError("dirt does not fit its patch");
-        p = sim::Vec3(rng.Uniform(-0.04, 0.04), rng.Uniform(-0.04, 0.04), kDirtHalf.z() + parts::kRestGap);
-        bool far = true;
-        for (const sim::Vec3& q : placed) far &= (p - q).head<2>().norm() >= 0.025;
-        if (far) break;
-      }
-      placed.push_back(p);
-      e.PlaceFree(Dirt(k), e.ToWorld(p), e.ToWorld(parts::Yaw(rng.Uniform(-M_PI, M_PI))));
+      const sim::Vec3 p = kDirtAt[k] + sim::Vec3(0, 0, kDirtHalf.z() + parts::kRestGap);
+      e.PlaceFree(Dirt(k), e.ToWorld(p), e.ToWorld(sim::Quat::Identity()));
     }
-    // The dustpans on their slots, in an order drawn per episode.
-    const int near = static_cast<int>(rng.Below(2));
-    for (int k = 0; k < 2; ++k) {
-      const double a = SlotAngle(k == near ? 0 : 1);
-      const double d = kEntry + Scale(e, Pan(k)) * kPans[k].depth / 2;  // the entry where it is unscaled
-      e.PlaceStatic(Pan(k), sim::Vec3(d * std::cos(a), d * std::sin(a), 0), parts::Yaw(a));  // base frame
-    }
+    for (int k = 0; k < 2; ++k) e.PlaceStatic(Pan(k), kPanAt[k], parts::Yaw(kPanYaw[k]));  // base frame
     // The broom beyond the dirt, its handle pointing away from the robot.
     const sim::Vec3 head(0.1 + rng.Uniform(-0.01, 0.01), rng.Uniform(-0.015, 0.015), parts::kRestGap);
     e.PlaceFree("broom", e.ToWorld(head), e.ToWorld(parts::Yaw(rng.Uniform(-0.15, 0.15))));
@@ -205,7 +197,7 @@ class SweepToDustpanOfSize : public Task {
     const sim::Vec3 grasp =
         broom.position + broom.orientation * (broom_scale * (kHandleFoot + kGripAlong * HandleAxis()));
 
-    // The stroke runs along the chosen pan's axis, from behind the dirt into the pan.
+    // The stroke runs along the chosen pan's axis, from behind the farthest flake into the pan.
     const PanSize& size = kPans[e.variation()];
     const sim::Pose pan = e.BodyPose(Pan(e.variation()));
     sim::Vec3 s = pan.orientation * sim::Vec3::UnitX();
@@ -217,10 +209,12 @@ class SweepToDustpanOfSize : public Task {
     const double half_depth = pan_scale * size.depth / 2, floor_top = pan_scale * kFloorTop;
     // Head positions (bottom centre) as distance along the stroke from the pan's centre, and
     // height of the bristles above the table.
-    const double to_origin = -(kEntry + half_depth);
+    double farthest = 0.0;  // of the flakes from the pan's centre, along the stroke
+    for (int k = 0; k < kDirt; ++k)
+      farthest = std::max(farthest, -(e.BodyPose(Dirt(k)).position - pan.position).dot(s));
     const double ramp_foot = -half_depth - pan_scale * kRampLength;
     const std::vector<std::pair<double, double>> stroke = {
-        {to_origin - 0.085, 0.002},                     // behind the dirt
+        {-farthest - 0.045, 0.002},                     // behind the dirt
         {ramp_foot - 0.005 - hd, 0.002},                // along the table to the ramp
         {-half_depth - hd, floor_top + 0.0035},         // up the ramp
         {half_depth - 0.045 - hd, floor_top + 0.0035},  // into the pan
