@@ -9,15 +9,20 @@
 // height relative to the jar's top; the lid counts when any part of it is inside (RLBench's
 // detection).
 //
-// Simplified: the jars are static parts of the task base at fixed places (RLBench spawns them in
-// a boundary; the target jar is drawn per episode here), the lid is a plain disc that sits on the
-// jar's neck (no thread), and the expert does not turn the lid.
+// Laid out as RLBench's scene file has it: the lid lies at a fixed place, (0.043, 0.277) of the task
+// base; the two jars (0.091 m across, 0.106 m tall, static) are dropped into a 0.333 x 0.373 m
+// boundary centred at (0, -0.089) with any yaw, 1 cm apart (RLBench's SpawnBoundary); the target is
+// jar variation % 2, coloured colors[variation], the other jar a random other colour.
+//
+// Simplified: the lid is a plain disc (0.074 m across, 0.021 m tall, as RLBench's) that sits on the
+// jar's neck (no thread), and the expert does not turn it.
 #include <algorithm>
 #include <cmath>
 
 #include "tasks/colors.h"
 #include "tasks/parts/geometry.h"
 #include "tasks/parts/grasp.h"
+#include "tasks/parts/spawn_boundary.h"
 #include "tasks/task.h"
 
 namespace mjbench::tasks {
@@ -29,19 +34,20 @@ using parts::Cylinder;
 using parts::VisualShell;
 
 // Jar: a body cylinder with a narrower neck on top; the dark disc makes the mouth look open.
-constexpr double kJarRadius = 0.035;
-constexpr double kJarBodyHeight = 0.08;
-constexpr double kNeckRadius = 0.029;
-constexpr double kNeckHeight = 0.012;
+constexpr double kJarRadius = 0.0456;
+constexpr double kJarBodyHeight = 0.094;
+constexpr double kNeckRadius = 0.034;
+constexpr double kNeckHeight = 0.0124;
 constexpr double kMouthZ = kJarBodyHeight + kNeckHeight;  // top of the neck, above the table
 // Lid: a disc wider than the neck, narrow enough for the open gripper (0.08 m).
-constexpr double kLidRadius = 0.033;
-constexpr double kLidHalfHeight = 0.014;
+constexpr double kLidRadius = 0.0372;
+constexpr double kLidHalfHeight = 0.0105;
 constexpr double kLidMass = 0.08;
-constexpr double kLidBoxHalf = 0.025;  // the square the lid collides with
-// The jars sit at fixed places on the task base; the lid is spawned around them.
-constexpr double kJarY = 0.09;
-constexpr double kLidMinDistance = 0.12;  // lid centre to either jar's centre
+constexpr double kLidBoxHalf = 0.025;         // the square the lid collides with
+const sim::Vec3 kLidAt(0.0432, 0.2773, 0.0);  // jar_lid0, in the task base's frame
+// spawn_boundary, in the task base's frame.
+const Eigen::Vector2d kBoundaryCentre(0.0, -0.089), kBoundaryHalf(0.3328 / 2, 0.37274 / 2);
+constexpr double kJarMinDistance = 0.01;
 // Tool point above the table when grasping the lid (fingertips just clear the table).
 constexpr double kGraspAboveTable = 0.022;
 constexpr double kApproach = 0.10;
@@ -75,8 +81,8 @@ class CloseJar : public Task {
       const std::string n = kJars[j];
       sim::Body jar;
       jar.name = n;
-      jar.pos = sim::Vec3(0.0, j == 0 ? -kJarY : kJarY, 0.0);
-      const sim::Rgba white = {1, 1, 1, 1};  // recoloured per episode
+      jar.pos = sim::Vec3(0.0, j == 0 ? -0.1 : 0.1, 0.0);  // every episode places both
+      const sim::Rgba white = {1, 1, 1, 1};                // recoloured per episode
       jar.geoms.push_back(VisualShell(Cylinder({.name = n + "_body",
                                                 .radius = kJarRadius,
                                                 .half_length = kJarBodyHeight / 2,
@@ -94,7 +100,7 @@ class CloseJar : public Task {
                                                 .pos = {0, 0, kMouthZ},
                                                 .rgba = kMouthColor})));
       jar.geoms.push_back(CollisionOnly(Box({.name = n + "_body_box",
-                                             .half = {0.028, 0.028, kJarBodyHeight / 2},
+                                             .half = {0.032, 0.032, kJarBodyHeight / 2},
                                              .pos = {0, 0, kJarBodyHeight / 2},
                                              .rgba = white})));
       jar.geoms.push_back(CollisionOnly(Box({.name = n + "_neck_box",
@@ -124,8 +130,14 @@ class CloseJar : public Task {
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
-    // Which jar is the target, its colour, and another colour for the distractor.
-    const int target = static_cast<int>(rng.Below(2));
+    // The jars into the boundary, then the target's colour and another colour for the other jar.
+    parts::SpawnBoundary boundary(kBoundaryCentre, kBoundaryHalf);
+    for (const char* jar : kJars) {
+      const double r = Scale(e, jar) * kJarRadius;
+      const parts::SpawnBoundary::Placement at = boundary.Place(rng, Eigen::Vector2d(r, r), kJarMinDistance);
+      e.PlaceStatic(jar, sim::Vec3(at.position.x(), at.position.y(), 0.0), parts::Yaw(at.yaw));
+    }
+    const int target = e.variation() % 2;
     int other = static_cast<int>(rng.Below(kColors.size() - 1));
     if (other >= e.variation()) ++other;
     e.choice["target"] = target;
@@ -133,26 +145,17 @@ class CloseJar : public Task {
     e.SetBodyColor(kJars[1 - target], kColors[other].rgba());
     for (const char* jar : kJars) e.SetGeomColor(std::string(jar) + "_mouth", kMouthColor);
 
-    // The lid lies flat on the table around the jars, clear of both.
-    sim::Vec3 local;
-    for (int tries = 0;; ++tries) {
-      if (tries > 100) throw PlacementError("no place for the lid");
-      local = sim::Vec3(rng.Uniform(-0.17, 0.17), rng.Uniform(-0.2, 0.2), 0.0);
-      bool clear = true;
-      for (double y : {-kJarY, kJarY}) clear &= (local - sim::Vec3(0, y, 0)).norm() > kLidMinDistance;
-      if (clear) break;
-    }
-    sim::Vec3 p = e.ToWorld(local);
-    // Just above the table: MuJoCo 2.2's box-box test can report a metre-deep contact for a box
-    // exactly touching the table at some yaws, which would launch the lid.
+    // The lid lies flat at its place. Just above the table: MuJoCo 2.2's box-box test can report a
+    // metre-deep contact for a box exactly touching the table at some yaws, which would launch it.
+    sim::Vec3 p = e.ToWorld(kLidAt);
     p.z() = sim::TableGeometry::kTopZ + Scale(e, "lid") * kLidHalfHeight + 0.0005;
-    e.PlaceFree("lid", p, parts::Yaw(rng.Uniform(-M_PI, M_PI)));
+    e.PlaceFree("lid", p, e.ToWorld(sim::Quat::Identity()));
   }
 
   ConditionPtr Success(const Episode& e) const override {
-    // RLBench's `success` sensor: 0.05 x 0.05 x 0.02 m over the jar's axis, from 9 mm below the
-    // jar's top to 11 mm above it, so a lid on the mouth reaches into it and one on the table does not.
-    const Volume on_mouth{kJars[e.choice.at("target")], sim::Vec3(0, 0, kMouthZ + 0.001),
+    // RLBench's `success` sensor: 0.05 x 0.05 x 0.02 m over the jar's axis, from 5 mm below the
+    // jar's top to 15 mm above it, so a lid on the mouth reaches into it and one on the table does not.
+    const Volume on_mouth{kJars[e.choice.at("target")], sim::Vec3(0, 0, kMouthZ + 0.005),
                           sim::Vec3(0.025, 0.025, 0.01)};
     return AllOf({Detected("lid", on_mouth), NothingGrasped()});
   }
