@@ -16,9 +16,10 @@
 // goes through the block's centre. RLBench moves round low (point2c to point2d); here the hand,
 // 0.2 m across, would sweep over the block, so it lifts first: 7 keyframes for an L, not 6.
 //
-// Where MuJoCo forces a difference: the block's contacts have a friction of 0.5 (the block's geom
+// Where MuJoCo forces a difference: the block's contacts have a friction of 0.7 (the block's geom
 // takes priority). With MuJoCo's default of 1 the cube, pushed by the fingers' 5 cm tall faces,
-// tips forward onto its front edge (measured: 14 degrees) and is carried rather than slid.
+// tips forward onto its front edge (measured: 14 degrees) and is carried rather than slid; at 0.5
+// it slides on by a centimetre after the push, and the second stroke of an L misses it.
 #include <cmath>
 
 #include "tasks/parts/geometry.h"
@@ -48,7 +49,7 @@ const sim::Vec3 kTargetAt[kTargetCount] = {{0.025, 0.15, 0}, {0.225, 0.075, 0}, 
 constexpr double kToolHeight = 0.02;  // tool point above the table while pushing
 constexpr double kClearance = 0.045;  // from the block's face to the fingers before a push (point1a: 4.9 cm)
 constexpr double kLift = 0.1;         // above a push's start, and after the first push of an L
-constexpr double kBlockFriction = 0.5;
+constexpr double kBlockFriction = 0.7;
 
 std::string Target(int k) { return "target" + std::to_string(k); }
 
@@ -143,9 +144,10 @@ class SlideBlockToColorTarget : public Task {
     const std::vector<Stroke> strokes = Strokes(e.variation());
     for (size_t i = 0; i < strokes.size(); ++i) {
       const sim::Vec3& d = strokes[i].direction;
-      // Tool x along the push, so the closed fingers meet the block with their wide side.
+      // The fingers' opening direction (tool y) along the push: turned the other way, the closed
+      // fingers drove the block sideways by up to 5 cm over a 15 cm push (measured; 1.5 cm so).
       const sim::Vec3 d_world = e.base().orientation * d;
-      const sim::Quat down = TopDownGrasp(parts::SymmetricYaw(std::atan2(d_world.y(), d_world.x())));
+      const sim::Quat down = TopDownGrasp(parts::SymmetricYaw(std::atan2(d_world.y(), d_world.x()) + M_PI / 2));
       const sim::Vec3 start = at - (behind + kClearance) * d;
       // The stop along d; across d, the line through the block's centre.
       const sim::Vec3 stop = at + (strokes[i].stop - d.dot(at)) * d;
