@@ -2,14 +2,21 @@
 // named colour (RLBench's reach_and_drag, "drag stick"; the PerAct fork adds three distractor
 // squares).
 //
-// A stick lies on the table next to a cube; four flat squares lie around the cube, the target of
-// colour colors[i] and three distractors of colours colors[(i + 5 .. 7) % 20]. Success: the cube's
-// origin is inside the target's detection volume.
+// Laid out as the fork's scene file has it, in the task base's frame (turned by any yaw, RLBench's
+// default bounds): an 8 cm cube of 0.512 kg at (0.1065, -0.1505), turned by -1.396 rad; a stick
+// 0.36 m long, 1.28 cm square, leaning from the table onto the cube's top edge (its foot towards
+// +y, 17 degrees up); four 0.13 m squares at fixed places, the target 0.243 m from the cube towards
+// the robot, (-0.137, -0.154), and the distractors at (0.088, 0.121), (0.088, -0.379) and
+// (0.253, -0.153). The target is coloured colors[i], the distractors three other distinct colours
+// drawn per episode (the fork's np.random.choice without replacement). Success: the cube detected
+// in success0, a 0.1 m square 1 cm thick on the target.
 //
-// The expert grasps the stick near one end, turns it across the way the cube must go, lowers it
-// behind the cube and drags the cube onto the target with the stick's far part, in two
-// straight strokes (a long one sometimes has no straight joint path). Set-up and expert read the
-// stick's and the cube's scale from the scene (COLOSSEUM's size factor scales both).
+// The expert grasps the stick top-down near its upper end (over the cube, as RLBench's waypoint1),
+// lifts it, turns it across the way the cube must go, lowers it behind the cube so that the part
+// still sloping down from the hand meets the cube's far side, and drags the cube onto the target,
+// in two straight strokes (a long one sometimes has no straight joint path). Set-up and expert read
+// the stick's and the cube's scale from the scene (COLOSSEUM's size factor scales both): the stick
+// leans on the scaled cube's edge.
 #include <algorithm>
 #include <cmath>
 
@@ -21,18 +28,25 @@
 namespace mjbench::tasks {
 namespace {
 
-const sim::Vec3 kStickHalf(0.15, 0.01, 0.014);  // length along x
-constexpr double kCubeHalf = 0.025;
-constexpr double kSquareHalf = 0.05;
-constexpr double kSquareDistance = 0.2;     // cube to square centre
-constexpr double kGraspFromEnd = 0.04;      // grasp point inside the stick's end
-constexpr double kContactFromGrasp = 0.16;  // where along the stick it meets the cube
-constexpr double kBehindGap = 0.015;        // between the cube and the stick, besides their half widths
-constexpr double kToolHeight = 0.02;        // tool point above the table when grasping
-constexpr double kLift = 0.004;             // the held stick clears the table by this much
+const sim::Vec3 kStickHalf(0.18, 0.0064, 0.0064);  // length along x
+constexpr double kStickMass = 0.059;
+constexpr double kCubeHalf = 0.04;
+constexpr double kCubeMass = 0.512;
+const sim::Vec3 kCubeAt(0.1065, -0.1505, 0.0);
+constexpr double kCubeYaw = -1.396;
+constexpr double kSquareHalf = 0.065;
+constexpr double kSensorHalf = 0.05;  // success0
 const char* kSquares[] = {"target", "distractor0", "distractor1", "distractor2"};
-// Square directions from the cube in the base frame (the stick lies on the free +x side).
-constexpr double kSlotAngles[] = {0.5 * M_PI, 0.75 * M_PI, M_PI, 1.25 * M_PI, 1.5 * M_PI};
+const sim::Vec3 kSquareAt[] = {{-0.1366, -0.1538, 0}, {0.0884, 0.1212, 0}, {0.0884, -0.3788, 0}, {0.2534, -0.1528, 0}};
+// The leaning stick, from the scene file: its horizontal direction from the foot up to the cube,
+// where it crosses the cube's top edge (in the cube's frame, in cube half sizes: on the face at
+// local -x) and how much of it lies beyond that edge.
+const sim::Vec3 kStickUp(-0.342, -0.940, 0.0);
+constexpr double kEdgeAlong = 0.343;  // along the cube's local y, in half sizes
+constexpr double kBeyondEdge = 0.082;
+constexpr double kGraspFromEnd = 0.03;  // grasp point inside the upper end (waypoint1)
+constexpr double kBehindGap = 0.015;    // between the cube and the stick, besides their half widths
+constexpr double kFarEndClear = 0.006;  // the held stick's far end above the table while dragging
 
 class ReachAndDrag : public Task {
  public:
@@ -63,7 +77,7 @@ class ReachAndDrag : public Task {
     stick.name = "stick";
     stick.joints.push_back(sim::FreeJoint("stick_joint"));
     stick.geoms.push_back(
-        parts::Box({.name = "stick_geom", .half = kStickHalf, .rgba = {0.55, 0.35, 0.17, 1}, .mass = 0.1}));
+        parts::Box({.name = "stick_geom", .half = kStickHalf, .rgba = {0.55, 0.35, 0.17, 1}, .mass = kStickMass}));
     builder.AddBody(stick);
     builder.AddGraspable("stick");
 
@@ -71,32 +85,40 @@ class ReachAndDrag : public Task {
     cube.name = "cube";
     cube.joints.push_back(sim::FreeJoint("cube_joint"));
     cube.geoms.push_back(parts::Box(
-        {.name = "cube_geom", .half = sim::Vec3::Constant(kCubeHalf), .rgba = {0.2, 0.25, 0.3, 1}, .mass = 0.1}));
+        {.name = "cube_geom", .half = sim::Vec3::Constant(kCubeHalf), .rgba = {0.2, 0.25, 0.3, 1}, .mass = kCubeMass}));
     builder.AddBody(cube);
   }
 
   void InitEpisode(Episode& e, sim::Rng& rng) const override {
     const int v = e.variation();
     e.SetBodyColor("target", kColors[v].rgba());
-    for (int k = 0; k < 3; ++k) e.SetBodyColor(kSquares[1 + k], kColors[(v + 5 + k) % kColors.size()].rgba());
-    // The cube near the base origin, the squares on four of the five slots around it.
-    const sim::Vec3 cube(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), 0.0);
-    std::vector<int> slots = {0, 1, 2, 3, 4};
-    for (int k = 0; k < 4; ++k) {
-      const int pick = k + static_cast<int>(rng.Below(slots.size() - k));
-      std::swap(slots[k], slots[pick]);
-      const double a = kSlotAngles[slots[k]] + rng.Uniform(-0.1, 0.1);
-      const sim::Vec3 p = cube + kSquareDistance * sim::Vec3(std::cos(a), std::sin(a), 0);
-      e.PlaceStatic(kSquares[k], p, sim::Quat::Identity());  // in the task base's frame
+    std::vector<int> others;
+    for (int i = 0; i < static_cast<int>(kColors.size()); ++i) {
+      if (i != v) others.push_back(i);
     }
-    const double cube_scale = e.scene().BodyScale(e.scene().BodyId("cube"));
-    const double stick_scale = e.scene().BodyScale(e.scene().BodyId("stick"));
-    e.PlaceFree("cube", e.ToWorld(sim::Vec3(cube.x(), cube.y(), cube_scale * kCubeHalf + parts::kRestGap)),
-                e.ToWorld(parts::Yaw(rng.Uniform(-0.2, 0.2))));
-    // The stick on the free side, roughly across the base's x axis.
-    const sim::Vec3 stick(rng.Uniform(0.13, 0.17), rng.Uniform(-0.04, 0.04),
-                          stick_scale * kStickHalf.z() + parts::kRestGap);
-    e.PlaceFree("stick", e.ToWorld(stick), e.ToWorld(parts::Yaw(M_PI / 2 + rng.Uniform(-0.3, 0.3))));
+    for (int k = 0; k < 3; ++k) {
+      const auto pick = others.begin() + static_cast<long>(rng.Below(others.size()));
+      e.SetBodyColor(kSquares[1 + k], kColors[*pick].rgba());
+      others.erase(pick);
+    }
+    for (int k = 0; k < 4; ++k) e.PlaceStatic(kSquares[k], kSquareAt[k], sim::Quat::Identity());  // base frame
+
+    const double a = Scale(e, "cube") * kCubeHalf, stick_scale = Scale(e, "stick");
+    const sim::Quat cube_turn = parts::Yaw(kCubeYaw);
+    e.PlaceFree("cube", e.ToWorld(kCubeAt + sim::Vec3(0, 0, a + parts::kRestGap)), e.ToWorld(cube_turn));
+    // The stick from its foot on the table up over the cube's top edge: its centre line rises by
+    // the cube's height over the part below the edge.
+    const double r = stick_scale * kStickHalf.z(), length = stick_scale * 2 * kStickHalf.x();
+    const double below = length - stick_scale * kBeyondEdge;
+    const double pitch = std::asin(std::min(0.9, 2 * a / below));
+    const sim::Vec3 up = kStickUp.normalized();
+    const sim::Vec3 axis(up.x() * std::cos(pitch), up.y() * std::cos(pitch), std::sin(pitch));
+    const sim::Vec3 edge = kCubeAt + cube_turn * sim::Vec3(-a, kEdgeAlong * a, 0) + sim::Vec3(0, 0, 2 * a + r + 0.001);
+    const sim::Vec3 centre = edge - below * axis + 0.5 * length * axis;
+    const sim::Quat along = parts::Yaw(std::atan2(up.y(), up.x())) * parts::AxisAngle(sim::Vec3::UnitY(), -pitch);
+    e.PlaceFree("stick", e.ToWorld(centre), e.ToWorld(along));
+    // A foot against the robot's base link would push the stick off the cube.
+    parts::RequireReach(e, e.ToWorld(centre - 0.5 * length * axis), 0.25, 2.0);
     e.sim().Forward();
     for (const planner::KeyframeAction& k : Expert(e)) parts::RequireReach(e, k.position);
     // Keep the cube's way clear of the robot's base link.
@@ -105,26 +127,24 @@ class ReachAndDrag : public Task {
 
   ConditionPtr Success(const Episode&) const override {
     // RLBench's success0 sensor: the target square's 0.1 m side, 0.01 m thick about the table top.
-    return Detected("cube", Volume{"target", sim::Vec3::Zero(), sim::Vec3(kSquareHalf, kSquareHalf, 0.005)});
+    return Detected("cube", Volume{"target", sim::Vec3::Zero(), sim::Vec3(kSensorHalf, kSensorHalf, 0.005)});
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    const double cube_scale = e.scene().BodyScale(e.scene().BodyId("cube"));
-    const double stick_scale = e.scene().BodyScale(e.scene().BodyId("stick"));
-    const sim::Vec3 stick_half = stick_scale * kStickHalf;
+    const double a = Scale(e, "cube") * kCubeHalf, stick_scale = Scale(e, "stick");
+    const double r = stick_scale * kStickHalf.z(), length = stick_scale * 2 * kStickHalf.x();
     const sim::Pose stick = e.BodyPose("stick");
-    const sim::Vec3 axis = stick.orientation * sim::Vec3::UnitX();
-    // Grasp the end nearer the robot, fingers across the stick.
-    const sim::Vec3 robot = e.scene().options().robot_base;
-    const sim::Vec3 end_a = stick.position + (stick_half.x() - kGraspFromEnd) * axis;
-    const sim::Vec3 end_b = stick.position - (stick_half.x() - kGraspFromEnd) * axis;
-    sim::Vec3 grasp = (end_a - robot).head<2>().norm() < (end_b - robot).head<2>().norm() ? end_a : end_b;
-    const double tool_height = std::min(kToolHeight, 2 * stick_half.z() - 0.004);  // below the stick's top
-    grasp.z() = sim::TableGeometry::kTopZ + tool_height;
-    sim::Vec3 reach = stick.position - grasp;  // from the grasp towards the far end
-    reach.z() = 0;
-    reach.normalize();
-    const double grasp_yaw = parts::SymmetricYaw(std::atan2(axis.y(), axis.x()));
+    sim::Vec3 axis = stick.orientation * sim::Vec3::UnitX();
+    if (axis.z() < 0) axis = -axis;  // from the foot up
+    // Top-down near the upper end, fingers across the stick (tool x along it).
+    const double from_centre = 0.5 * length - stick_scale * kGraspFromEnd;
+    const sim::Vec3 grasp = stick.position + from_centre * axis;
+    const sim::Vec3 h = sim::Vec3(axis.x(), axis.y(), 0).normalized();
+    const double grasp_yaw = parts::SymmetricYaw(std::atan2(h.y(), h.x()));
+    // Held, the stick slopes down from the hand towards its foot, by its pitch at the grasp.
+    const double slope = std::atan2(axis.z(), std::hypot(axis.x(), axis.y()));
+    const sim::Vec3 reach = -h;  // from the grasp towards the far end, horizontally
+    const double far = (from_centre + 0.5 * length) * std::cos(slope);  // the far end, horizontally
 
     // Drag direction, and the stick held across it: the hand turns so that `reach` ends up
     // along +-perp, whichever turn is smaller.
@@ -145,12 +165,15 @@ class ReachAndDrag : public Task {
       }
     }
     const sim::Vec3 held = parts::Yaw(best_turn) * reach;  // the stick's direction while dragging
-    const double z = sim::TableGeometry::kTopZ + tool_height + kLift;
-    const double behind = cube_scale * kCubeHalf + stick_half.y() + kBehindGap;  // cube centre to the stick's line
-    const double contact = stick_scale * kContactFromGrasp;
+    // The hand high enough that the far end clears the table; the stick meets the cube's far side
+    // where it passes the cube's mid-height.
+    const double table = sim::TableGeometry::kTopZ;
+    const double hand = r + kFarEndClear + far * std::tan(slope);
+    const double contact = std::clamp((hand - a) / std::max(std::tan(slope), 0.05), 0.05, far - 0.01);
+    const double behind = a + r + kBehindGap;  // cube centre to the stick's line
     sim::Vec3 start = cube - behind * dir - contact * held;
     sim::Vec3 end = target - behind * dir - contact * held;
-    start.z() = end.z() = z;
+    start.z() = end.z() = table + hand;
 
     const sim::Quat g = TopDownGrasp(grasp_yaw), d = TopDownGrasp(best_yaw);
     const sim::Vec3 up(0, 0, 0.1);
@@ -163,6 +186,9 @@ class ReachAndDrag : public Task {
             Keyframe(0.5 * (start + end), d, false, true),
             Keyframe(end, d, false, true)};
   }
+
+ private:
+  static double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 };
 
 }  // namespace
