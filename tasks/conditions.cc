@@ -160,10 +160,6 @@ Volume Cylinder(const std::string& body, const sim::Vec3& centre, double radius,
                 .shape = Volume::Shape::kCylinder};
 }
 
-bool VolumeContains(const sim::Simulation& sim, const Volume& volume, const sim::Vec3& point) {
-  return WorldVolume(sim, volume).Contains(point);
-}
-
 ConditionPtr JointMoved(const std::string& joint, double threshold) {
   return std::make_shared<JointMovedCondition>(joint, threshold);
 }

@@ -38,9 +38,6 @@ struct Volume {
 Volume Cylinder(const std::string& body, const sim::Vec3& centre, double radius, double half_height,
                 const sim::Quat& orientation = sim::Quat::Identity());
 
-// True when a world point lies in the volume at the simulation's current state.
-bool VolumeContains(const sim::Simulation& sim, const Volume& volume, const sim::Vec3& point);
-
 // |q - q_at_reset| > threshold for a hinge (rad) or slide (m) joint.
 ConditionPtr JointMoved(const std::string& joint, double threshold);
 // RLBench's DetectedCondition: some part of the body's collision geometry (its own geoms and those
