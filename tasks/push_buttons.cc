@@ -11,9 +11,12 @@
 // the buttons with permutation i / 3 and asks for the first 1 + i % 3 of them, in order; as in
 // RLBench, the buttons not asked for are then recoloured with distinct colours drawn from the 18
 // less the asked-for ones, so only the named colours are fixed by the variation. Success:
-// each asked-for button's joint moved by more than 1 mm, in order. As in RLBench's step(), a
-// button's plate turns from red to lime once it was pushed down by more than 1 mm, and stays lime
-// for the rest of the episode.
+// each asked-for button's joint moved by more than 1 mm, in order.
+//
+// The plates stay red, as they do in RLBench: its step() means to turn a pushed plate green, but it
+// tests `JointCondition.condition_met() == (True, True)` while that method returns (met, False),
+// so the test never holds and RLBench's demos and evaluations never show a lit plate. A policy
+// trained on them should not meet a cue here that it never saw there.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -36,15 +39,14 @@ constexpr double kPlateRadius = 0.028;
 // cylinder from kPlateBottomZ up, at the joint's upper stop.
 constexpr double kPlateBottomZ = 0.0204;
 constexpr double kPlateHeight = 0.01;
-constexpr double kTravel = 0.010;                           // the joint's range [-0.007, 0.003]
-constexpr double kPress = 0.006;                            // how far the expert pushes it
-constexpr double kMinDistance = 0.1;                        // RLBench's SpawnBoundary min_distance
+constexpr double kTravel = 0.010;     // RLBench's range [-0.007, 0.003], shifted so that the upper stop is 0
+constexpr double kPress = 0.006;      // how far the expert pushes it
+constexpr double kMinDistance = 0.1;  // RLBench's SpawnBoundary min_distance
 const Eigen::Vector2d kBoundaryHalf(0.516 / 2, 0.678 / 2);  // push_buttons_boundary
 constexpr double kPressedBy = 0.001;                        // RLBench's JointCondition threshold
-const sim::Rgba kUnpressed = {1, 0, 0, 1};                  // red
-const sim::Rgba kPressed = {0, 1, 0, 1};                    // lime
+const sim::Rgba kPlateRed = {1, 0, 0, 1};
 
-// RLBench's colours less red and lime: a pressed plate is lit in those.
+// RLBench's colours less red and lime (the plate's colours, red and lit).
 std::vector<int> ButtonColors() {
   std::vector<int> out;
   for (int i = 0; i < static_cast<int>(kColors.size()); ++i) {
@@ -116,7 +118,7 @@ class PushButtons : public Task {
                                              .radius = kPlateRadius,
                                              .half_length = kPlateHeight / 2,
                                              .pos = {0, 0, kPlateHeight / 2},
-                                             .rgba = kUnpressed,
+                                             .rgba = kPlateRed,
                                              .mass = 0.02}));
       button.children.push_back(plate);
       base.children.push_back(button);
@@ -151,19 +153,6 @@ class PushButtons : public Task {
       pushed.push_back(JointMoved(Button(k) + "_joint", kPressedBy));
     }
     return AllOf(pushed, /*order_matters=*/true);
-  }
-
-  // A plate starts at its upper stop (joint 0, where InitEpisode puts it and the preloaded spring
-  // holds it), so a push of more than kPressedBy is a joint value below -kPressedBy. Every
-  // button lights, asked for or not, as RLBench's plates do; a lit plate is not set again.
-  void Tick(Episode& e) const override {
-    for (int k = 0; k < kButtons; ++k) {
-      const std::string lit = Button(k) + "_lit";
-      if (e.choice.count(lit) == 0 && e.Joint(Button(k) + "_joint") < -kPressedBy) {
-        e.SetGeomColor(Button(k) + "_top", kPressed);
-        e.choice[lit] = 1;
-      }
-    }
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {

@@ -57,8 +57,8 @@ class Task {
   virtual std::vector<planner::KeyframeAction> Expert(const Episode& episode) const = 0;
   // RLBench's Task.step(): runs at every control tick of an episode while it is played (after the
   // physics of the tick, before success is checked and before observers see the tick), for what a
-  // task changes as the episode goes: a pressed button lights up, wiped dirt disappears. Edits go
-  // through the episode's scene, so the next reset undoes them.
+  // task changes as the episode goes: wiped dirt disappears, a bulb lights. Edits go through the
+  // episode's scene, so the next reset undoes them.
   virtual void Tick(Episode& episode) const { (void)episode; }
 };
 

@@ -77,23 +77,19 @@ sim::Rgba PlateColor(TaskWorld& world, int k) {
   return {m->geom_rgba[4 * g], m->geom_rgba[4 * g + 1], m->geom_rgba[4 * g + 2], m->geom_rgba[4 * g + 3]};
 }
 
-TEST(PushButtonsTest, APushedPlateTurnsLimeUntilTheNextReset) {
-  const sim::Rgba red = {1, 0, 0, 1}, lime = {0, 1, 0, 1};
+TEST(PushButtonsTest, APushedPlateStaysRedAsInRLBench) {
+  // RLBench's step() never lights a plate (see push_buttons.cc): its demos show red plates only.
+  const sim::Rgba red = {1, 0, 0, 1};
   TaskWorld world(MakeTask("push_buttons"));
-  const uint64_t seed = EpisodeSeed("push_buttons", Split::kTest, 5);
-  world.Reset(2, seed);  // variation 2: all three, in order
+  world.Reset(2, EpisodeSeed("push_buttons", Split::kTest, 5));  // variation 2: all three, in order
   const auto keys = world.task().Expert(world.episode());
   ASSERT_EQ(keys.size(), 9u);
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(PlateColor(world, k), red) << k;
+  double lowest = 0.0;
+  world.set_tick_observer(
+      [&](const sim::Simulation&) { lowest = std::min(lowest, world.episode().Joint("button1_joint")); });
   bool solved = false;
-  PressButton(world, keys, 1, &solved);  // out of order: lit all the same, as in RLBench
-  EXPECT_EQ(PlateColor(world, 1), lime);
-  EXPECT_EQ(PlateColor(world, 0), red);
-  EXPECT_EQ(PlateColor(world, 2), red);
-  // The plate sprang back up and stays lit.
-  EXPECT_GT(world.episode().Joint("button1_joint"), -0.001);
-  EXPECT_EQ(PlateColor(world, 1), lime);
-  world.Reset(2, seed);
+  PressButton(world, keys, 1, &solved);
+  EXPECT_LT(lowest, -0.001);  // pushed past RLBench's threshold
   for (int k = 0; k < 3; ++k) EXPECT_EQ(PlateColor(world, k), red) << k;
 }
 
