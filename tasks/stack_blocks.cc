@@ -119,6 +119,9 @@ class StackBlocks : public Task {
 
     // The eight blocks into the four boundaries, targets first.
     parts::SpawnBoundary boundary(kBoundaries);
+    // The platform, as scaled: the side rectangles start 7.5 mm beyond its unscaled side.
+    const double platform_half = e.scene().BodyScale(e.scene().BodyId("stack_platform")) * kPlatformHalf;
+    boundary.Reserve(Eigen::Vector2d::Zero(), 0.0, Eigen::Vector2d(platform_half, platform_half));
     for (bool target : {true, false}) {
       for (int k = 0; k < kPerColour; ++k) {
         const double half = Half(e, Block(target, k));

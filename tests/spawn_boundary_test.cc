@@ -40,7 +40,8 @@ TEST(SpawnBoundaryTest, FootprintsStayInsideApartAndFarEnough) {
       }
       for (size_t b = 0; b < a; ++b) {
         EXPECT_GE((placed[a].position - placed[b].position).norm(), 0.1);
-        // Two squares overlap only if a corner of one is inside the other (or they coincide).
+        // Two squares at least 0.1 m apart (more than either's half diagonal, 0.071 m) overlap
+        // only if a corner of one is inside the other.
         for (const Eigen::Vector2d& c : Corners(placed[a], footprint)) EXPECT_FALSE(Inside(c, placed[b], footprint));
         for (const Eigen::Vector2d& c : Corners(placed[b], footprint)) EXPECT_FALSE(Inside(c, placed[a], footprint));
       }
@@ -60,6 +61,32 @@ TEST(SpawnBoundaryTest, YawsComeFromTheirRangeAndTheSameSeedGivesTheSamePlacemen
     EXPECT_GE(p.yaw, -0.5);
     EXPECT_LE(p.yaw, 0.25);
   }
+}
+
+TEST(SpawnBoundaryTest, SeveralRectanglesArePickedByAreaAndAReservedFootprintIsKeptClear) {
+  // A large rectangle and a small one, 9:1 in area, far apart.
+  const std::vector<SpawnBoundary::Rectangle> rectangles = {{{0.0, 0.0}, {0.3, 0.3}}, {{1.0, 0.0}, {0.1, 0.1}}};
+  int in_small = 0;
+  for (uint64_t seed = 0; seed < 400; ++seed) {
+    sim::Rng rng(seed);
+    SpawnBoundary boundary(rectangles);
+    boundary.Reserve(Eigen::Vector2d::Zero(), 0.0, Eigen::Vector2d(0.1, 0.1));  // the large one's middle
+    const auto p = boundary.Place(rng, Eigen::Vector2d(0.02, 0.02), 0.01, 0.0, 0.0);
+    const bool small = p.position.x() > 0.5;
+    in_small += small ? 1 : 0;
+    const Eigen::Vector2d offset =
+        (p.position - (small ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d::Zero())).cwiseAbs();
+    const double half = small ? 0.1 : 0.3;
+    EXPECT_LE(offset.maxCoeff(), half - 0.02 + 1e-12);
+    if (!small) {
+      EXPECT_GE(offset.maxCoeff(), 0.1 + 0.02);  // clear of the reserved square
+    }
+  }
+  // About a tenth of the first tries go to the small one (the large one also refuses some tries).
+  EXPECT_GT(in_small, 25);
+  EXPECT_LT(in_small, 75);
+  EXPECT_THROW(SpawnBoundary(std::vector<SpawnBoundary::Rectangle>{}), std::invalid_argument);
+  EXPECT_THROW(SpawnBoundary(Eigen::Vector2d::Zero(), Eigen::Vector2d(0.1, 0.0)), std::invalid_argument);
 }
 
 TEST(SpawnBoundaryTest, AnObjectThatCannotFitIsAPlacementError) {

@@ -1,6 +1,8 @@
 #include "tasks/parts/spawn_boundary.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -36,7 +38,18 @@ SpawnBoundary::SpawnBoundary(const Eigen::Vector2d& centre, const Eigen::Vector2
     : SpawnBoundary(std::vector<Rectangle>{{centre, half_size}}) {}
 
 SpawnBoundary::SpawnBoundary(std::vector<Rectangle> rectangles) : rectangles_(std::move(rectangles)) {
-  for (const Rectangle& r : rectangles_) total_area_ += 4 * r.half_size.x() * r.half_size.y();
+  for (const Rectangle& r : rectangles_) {
+    if (!(r.half_size.x() > 0 && r.half_size.y() > 0)) {
+      throw std::invalid_argument("a spawn boundary rectangle has half sizes (" + std::to_string(r.half_size.x()) +
+                                  ", " + std::to_string(r.half_size.y()) + "); expected both > 0");
+    }
+    total_area_ += 4 * r.half_size.x() * r.half_size.y();
+  }
+  if (rectangles_.empty()) throw std::invalid_argument("a spawn boundary needs at least one rectangle");
+}
+
+void SpawnBoundary::Reserve(const Eigen::Vector2d& position, double yaw, const Eigen::Vector2d& footprint_half) {
+  placed_.push_back({{position, yaw}, footprint_half, false});
 }
 
 SpawnBoundary::Placement SpawnBoundary::Place(sim::Rng& rng, const Eigen::Vector2d& footprint_half, double min_distance,
@@ -70,14 +83,14 @@ SpawnBoundary::Placement SpawnBoundary::Place(sim::Rng& rng, const Eigen::Vector
     bool collides = false, too_close = false;
     for (const Placed& q : placed_) {
       collides = collides || Overlap(p.position, p.yaw, footprint_half, q.at.position, q.at.yaw, q.half);
-      too_close = too_close || (p.position - q.at.position).norm() < min_distance;
+      too_close = too_close || (q.keeps_distance && (p.position - q.at.position).norm() < min_distance);
     }
     if (collides) {
       --collision_fails;
     } else if (too_close) {
       --boundary_fails;  // as RLBench counts it
     } else {
-      placed_.push_back({p, footprint_half});
+      placed_.push_back({p, footprint_half, true});
       return p;
     }
   }

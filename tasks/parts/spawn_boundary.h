@@ -34,6 +34,7 @@ class SpawnBoundary {
     Eigen::Vector2d half_size;
   };
   SpawnBoundary(const Eigen::Vector2d& centre, const Eigen::Vector2d& half_size);
+  // Throws std::invalid_argument without a rectangle or with one of no area.
   explicit SpawnBoundary(std::vector<Rectangle> rectangles);
 
   struct Placement {
@@ -44,12 +45,16 @@ class SpawnBoundary {
   // defaults: any yaw, min_distance 0.01.
   Placement Place(sim::Rng& rng, const Eigen::Vector2d& footprint_half, double min_distance = 0.01,
                   double min_yaw = -3.14, double max_yaw = 3.14);
+  // Keeps later objects clear of a footprint that is not placed here (a fixed part of the task),
+  // as if it had been placed: no draw, no minimum distance to it.
+  void Reserve(const Eigen::Vector2d& position, double yaw, const Eigen::Vector2d& footprint_half);
   void Clear() { placed_.clear(); }
 
  private:
   struct Placed {
     Placement at;
     Eigen::Vector2d half;
+    bool keeps_distance = true;  // false for a reserved footprint
   };
   std::vector<Rectangle> rectangles_;
   double total_area_ = 0.0;
