@@ -169,7 +169,7 @@ class ReachAndDrag : public Task {
     // where it passes the cube's mid-height.
     const double table = sim::TableGeometry::kTopZ;
     const double hand = r + kFarEndClear + far * std::tan(slope);
-    const double contact = std::clamp((hand - a) / std::max(std::tan(slope), 0.05), 0.05, far - 0.01);
+    const double contact = std::clamp((hand - a) / std::max(std::tan(slope), 0.05), 0.05, std::max(0.05, far - 0.01));
     const double behind = a + r + kBehindGap;  // cube centre to the stick's line
     sim::Vec3 start = cube - behind * dir - contact * held;
     sim::Vec3 end = target - behind * dir - contact * held;

@@ -182,7 +182,11 @@ bool TaskWorld::TryInitEpisode(sim::Rng& rng, std::vector<sim::Rng>& modifier_rn
   }
   sim_->Forward();
   if (options_.check_expert_reachable) {
-    reason = ExpertUnreachable();
+    try {
+      reason = ExpertUnreachable();
+    } catch (const PlacementError& e) {  // an expert that finds the placement unworkable
+      reason = e.what();
+    }
     if (!reason.empty()) return false;
   }
   return true;
