@@ -41,8 +41,8 @@ Volume Cylinder(const std::string& body, const sim::Vec3& centre, double radius,
 // |q - q_at_reset| > threshold for a hinge (rad) or slide (m) joint.
 ConditionPtr JointMoved(const std::string& joint, double threshold);
 // RLBench's DetectedCondition: some part of the body's collision geometry (its own geoms and those
-// of the bodies fixed to it) is inside the volume, touching included. A body without collision
-// geoms (a frame, such as the tool point) counts by its origin.
+// of the bodies fixed to it) is inside the volume (overlapping it by any amount). A body without
+// collision geoms (a frame, such as the tool point) counts by its origin.
 ConditionPtr Detected(const std::string& body, const Volume& volume, bool negated = false);
 // At least n of the bodies are detected in the volume, each as Detected() says.
 ConditionPtr DetectedSeveral(const std::vector<std::string>& bodies, const Volume& volume, int n);
