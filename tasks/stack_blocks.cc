@@ -10,9 +10,10 @@
 // 0.075 m square 0.05 m tall, at the task base; the eight blocks dropped (targets first, each with
 // any yaw, centres 0.1 m apart) into the file's four boundaries around the platform: 0.6 x 0.36 m
 // on either side (y = +-0.225) and 0.25 x 0.1 m in front of and behind it (x = +-0.175), with
-// RLBench's SpawnBoundary (parts/spawn_boundary.h). The blocks to be stacked must lie where the arm
-// grasps from above comfortably (a placement is drawn again otherwise), and the task base is kept
-// nearer the middle of the table than RLBench's whole workspace so that they often do.
+// RLBench's SpawnBoundary (parts/spawn_boundary.h). The expert stacks n of the four target blocks
+// that lie where the arm grasps from above comfortably (success counts any n of them; a placement
+// with fewer in reach is drawn again), and the task base is kept nearer the middle of the table
+// than RLBench's whole workspace so that enough of them do.
 #include <algorithm>
 #include <cmath>
 
@@ -129,24 +130,36 @@ class StackBlocks : public Task {
         sim::Vec3 p = e.ToWorld(sim::Vec3(at.position.x(), at.position.y(), 0.0));
         p.z() = sim::TableGeometry::kTopZ + half + kSpawnLift;
         e.PlaceFree(Block(target, k), p, e.ToWorld(parts::Yaw(at.yaw)));
-        if (target && k < Count(e.variation())) parts::RequireReach(e, p, kMinReach, kMaxReach);
       }
     }
     e.sim().Forward();  // the poses just written, for the check
+    if (static_cast<int>(StackOrder(e).size()) < Count(e.variation())) {
+      throw PlacementError("fewer target blocks than the stack needs lie within comfortable reach");
+    }
     RequireStackClear(e);
   }
 
-  // The blocks to stack (target blocks 0 .. n-1) in the order the expert fetches them: nearest to
-  // the platform first, while the stack is still lower than the hand and the arm.
+  // Where a top-down grasp is comfortable: horizontally kMinReach .. kMaxReach from the robot.
+  static bool InReach(const Episode& e, const sim::Vec3& p) {
+    const double r = (p - e.scene().options().robot_base).head<2>().norm();
+    return r >= kMinReach && r <= kMaxReach;
+  }
+
+  // The blocks the expert stacks and the order it fetches them in: n of the target blocks within
+  // comfortable reach (success counts any n), nearest to the platform first, while the stack is
+  // still lower than the hand and the arm. Fewer than n when fewer are in reach.
   static std::vector<int> StackOrder(const Episode& e) {
     const sim::Vec3 platform = e.BodyPose("stack_platform").position;
     std::vector<std::pair<double, int>> by_distance;
-    for (int k = 0; k < Count(e.variation()); ++k) {
-      by_distance.push_back({(e.BodyPose(Block(true, k)).position - platform).head<2>().norm(), k});
+    for (int k = 0; k < kPerColour; ++k) {
+      const sim::Vec3 p = e.BodyPose(Block(true, k)).position;
+      if (InReach(e, p)) by_distance.push_back({(p - platform).head<2>().norm(), k});
     }
     std::sort(by_distance.begin(), by_distance.end());
     std::vector<int> order;
-    for (const auto& [distance, k] : by_distance) order.push_back(k);
+    for (const auto& [distance, k] : by_distance) {
+      if (static_cast<int>(order.size()) < Count(e.variation())) order.push_back(k);
+    }
     return order;
   }
 
