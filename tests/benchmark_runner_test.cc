@@ -114,7 +114,11 @@ TEST_F(RunnerTest, OracleSolvesAndRecordsAreDeterministic) {
 TEST_F(RunnerTest, RandomFailsWithAReason) {
   EpisodeRunner runner(Options("random"));
   for (int k = 0; k < 3; ++k) {
-    const EpisodeRecord r = runner.Run(Spec(k));
+    // Three random actions cannot stack two blocks (they can pass the tool through a target of
+    // reach_target, whose success volume is RLBench's 0.1 m cylinder).
+    EpisodeSpec spec = Spec(k);
+    spec.task = "stack_blocks";
+    const EpisodeRecord r = runner.Run(spec);
     EXPECT_FALSE(r.success);
     EXPECT_NE(r.failure, Failure::kNone);
     EXPECT_FALSE(r.action_status.empty());

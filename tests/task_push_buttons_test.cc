@@ -44,30 +44,36 @@ TEST(PushButtonsTest, WrongOrderDoesNotSolve) {
 
 TEST(PushButtonsTest, DistractorButtonDoesNotSolve) {
   TaskWorld world(MakeTask("push_buttons"));
-  const uint64_t seed = EpisodeSeed("push_buttons", Split::kTest, 4);
-  world.Reset(0, seed);  // variation 0: push the first button only
-  const std::vector<planner::KeyframeAction> one = world.task().Expert(world.episode());
-  ASSERT_EQ(one.size(), 3u);
-  // The same scene asked for all three: its keyframes 6..8 press the third button.
-  const double before = world.episode().Joint("button2_joint");
-  std::vector<planner::KeyframeAction> press_third;
-  const sim::Vec3 shift =
-      world.episode().BodyPose("button2_plate").position - world.episode().BodyPose("button0_plate").position;
-  for (planner::KeyframeAction k : one) {
-    k.position += shift;
-    press_third.push_back(k);
+  int checked = 0;
+  for (uint64_t episode = 4; episode < 12 && checked < 2; ++episode) {
+    world.Reset(0, EpisodeSeed("push_buttons", Split::kTest, episode));  // variation 0: the first button only
+    const std::vector<planner::KeyframeAction> one = world.task().Expert(world.episode());
+    ASSERT_EQ(one.size(), 3u);
+    // The expert's press moved onto the third button, which is not asked for.
+    const double before = world.episode().Joint("button2_joint");
+    std::vector<planner::KeyframeAction> press_third;
+    const sim::Vec3 shift =
+        world.episode().BodyPose("button2_plate").position - world.episode().BodyPose("button0_plate").position;
+    for (planner::KeyframeAction k : one) {
+      k.position += shift;
+      press_third.push_back(k);
+    }
+    bool solved = false, ran = true;
+    double lowest = before;
+    for (const auto& k : press_third) {
+      const StepOutcome s = world.Step(k);
+      ran &= s.action.ran();
+      if (!ran) break;  // a distractor is not checked for reach at reset: it may be out of reach
+      solved = solved || s.success;
+      lowest = std::min(lowest, world.episode().Joint("button2_joint"));
+    }
+    if (!ran) continue;
+    ++checked;
+    EXPECT_FALSE(solved);
+    EXPECT_FALSE(world.Success());
+    EXPECT_LT(lowest, before - 0.001);  // the distractor was pressed
   }
-  bool solved = false;
-  double lowest = before;
-  for (const auto& k : press_third) {
-    const StepOutcome s = world.Step(k);
-    ASSERT_TRUE(s.action.ok()) << s.action.message;
-    solved = solved || s.success;
-    lowest = std::min(lowest, world.episode().Joint("button2_joint"));
-  }
-  EXPECT_FALSE(solved);
-  EXPECT_FALSE(world.Success());
-  EXPECT_LT(lowest, before - 0.001);  // the distractor was pressed
+  EXPECT_EQ(checked, 2);
 }
 
 // The plate's colour as the renderer sees it (the model's geom rgba, which the scene's edits write).
