@@ -27,6 +27,11 @@ struct BodyOverlap::Impl {
   const mjModel* m;
   int body;
   std::vector<Part> parts;
+  // The volume's FCL shape, kept between calls: a condition asks about the same volume at every
+  // control tick.
+  SolidVolume::Shape solid_shape = SolidVolume::Shape::kBox;
+  Eigen::Vector3d solid_half = Eigen::Vector3d::Constant(-1.0);
+  GeometryPtr solid;
 };
 
 BodyOverlap::BodyOverlap(const mjModel* m, int body) : impl_(std::make_unique<Impl>()) {
@@ -57,11 +62,15 @@ int BodyOverlap::geom_count() const { return static_cast<int>(impl_->parts.size(
 bool BodyOverlap::Overlaps(const mjData* d, const SolidVolume& volume) {
   if (impl_->parts.empty()) return volume.Contains(Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * impl_->body));
   const Eigen::Vector3d& h = volume.half_extents;
-  GeometryPtr solid;
-  if (volume.shape == SolidVolume::Shape::kBox) {
-    solid = std::make_shared<fcl::Boxd>(2 * h.x(), 2 * h.y(), 2 * h.z());
-  } else {
-    solid = std::make_shared<fcl::Cylinderd>(h.x(), 2 * h.z());
+  GeometryPtr& solid = impl_->solid;
+  if (!solid || impl_->solid_shape != volume.shape || impl_->solid_half != h) {
+    if (volume.shape == SolidVolume::Shape::kBox) {
+      solid = std::make_shared<fcl::Boxd>(2 * h.x(), 2 * h.y(), 2 * h.z());
+    } else {
+      solid = std::make_shared<fcl::Cylinderd>(h.x(), 2 * h.z());
+    }
+    impl_->solid_shape = volume.shape;
+    impl_->solid_half = h;
   }
   const mjModel* m = impl_->m;
   fcl::CollisionRequestd request;  // a yes or no: one contact, no contact details
