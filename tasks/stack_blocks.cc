@@ -20,7 +20,6 @@
 #include "tasks/colors.h"
 #include "tasks/parts/geometry.h"
 #include "tasks/parts/grasp.h"
-#include "tasks/parts/reach.h"
 #include "tasks/parts/spawn_boundary.h"
 #include "tasks/task.h"
 
@@ -133,9 +132,6 @@ class StackBlocks : public Task {
       }
     }
     e.sim().Forward();  // the poses just written, for the check
-    if (static_cast<int>(StackOrder(e).size()) < Count(e.variation())) {
-      throw PlacementError("fewer target blocks than the stack needs lie within comfortable reach");
-    }
     RequireStackClear(e);
   }
 
@@ -163,12 +159,15 @@ class StackBlocks : public Task {
     return order;
   }
 
-  // Every block but the first is fetched beside a stack taller than the hand's underside: a
-  // placement where the hand, turned either way square to such a block, would hit the stack is
-  // drawn again (RLBench's demo would fail and be drawn again too).
+  // A placement is drawn again unless n target blocks lie in reach and the hand can fetch every
+  // one but the first beside a stack taller than its underside, turned either way square to the
+  // block (RLBench's demo would fail there and be drawn again too).
   static void RequireStackClear(const Episode& e) {
     const sim::Vec3 platform = e.BodyPose("stack_platform").position;
     const std::vector<int> order = StackOrder(e);
+    if (static_cast<int>(order.size()) < Count(e.variation())) {
+      throw PlacementError("fewer target blocks than the stack needs lie within comfortable reach");
+    }
     for (size_t i = 1; i < order.size(); ++i) {
       const sim::Pose block = e.BodyPose(Block(true, order[i]));
       const sim::Vec3 x = block.orientation * sim::Vec3::UnitX();
