@@ -21,6 +21,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(turn_tap)                    \
   X(reach_and_drag)              \
   X(sweep_to_dustpan_of_size)    \
+  X(light_bulb_in)               \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
