@@ -1,8 +1,14 @@
 // open_drawer: pull the named drawer (bottom, middle or top) of a three-drawer cabinet open.
 // RLBench's open_drawer: success is the drawer's joint extended by more than 0.15 m; the base
-// turns by at most pi/8 so the handles stay within the Panda's reach.
-#include <algorithm>
-
+// turns by at most pi/8.
+//
+// Laid out as RLBench's scene file has it: the cabinet stands at the task base and its drawers
+// slide out towards the base's +y, the robot's left (tasks/parts/drawer_unit.h). RLBench drops the
+// task base anywhere on its workspace and retries placements whose waypoints the arm cannot
+// reach; here the cabinet is drawn 0.47-0.59 m ahead of the robot's base and 0.12-0.30 m to its
+// right, where the arm reaches every handle from the side (nearer the robot or its centre line the
+// elbow catches the cabinet's top edge on the way to the bottom handle), and a placement whose
+// expert keyframes are out of reach is drawn again the same way.
 #include "tasks/parts/drawer_unit.h"
 #include "tasks/task.h"
 
@@ -21,9 +27,9 @@ class OpenDrawer : public Task {
   }
 
   std::pair<double, double> base_rotation_bounds() const override { return {-M_PI / 8, M_PI / 8}; }
-  // The cabinet centre; its handles are ~0.18 m nearer the robot.
+  // The cabinet centre; its handles are 0.195 m to its +y.
   sim::Bounds base_region() const override {
-    return {sim::Vec3(0.45, -0.15, sim::TableGeometry::kTopZ), sim::Vec3(0.55, 0.15, sim::TableGeometry::kTopZ)};
+    return {sim::Vec3(0.20, -0.30, sim::TableGeometry::kTopZ), sim::Vec3(0.32, -0.12, sim::TableGeometry::kTopZ)};
   }
 
   void Build(sim::SceneBuilder& builder, sim::Body& base) const override { drawer::AddDrawerUnit(builder, base); }
@@ -33,10 +39,9 @@ class OpenDrawer : public Task {
   ConditionPtr Success(const Episode& e) const override { return JointMoved(drawer::DrawerJoint(e.variation()), 0.15); }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    // 18 cm, or nearly the whole travel of a cabinet scaled down (success needs 15 cm): the
-    // drawer trails the hand by a few millimetres, so 3 mm short of the travel left a cabinet
-    // scaled 0.77 (travel 16.1 cm) just under 15 cm; 1 mm short opens it.
-    return drawer::PullOpen(e, e.variation(), std::min(0.18, drawer::Travel(e) - 0.001));
+    // RLBench's pull (waypoint2, 0.237 m past the handle; success needs 0.15 m), scaled with
+    // the cabinet.
+    return drawer::PullOpen(e, e.variation(), 0.237 * drawer::Scale(e));
   }
 };
 

@@ -31,7 +31,7 @@ TEST(PutItemInDrawerTest, TheBlockOnTheTableIsNoSuccessAndTheVolumeFollowsTheDra
   EXPECT_FALSE(world.Success());
   // Put the block where the closed bottom drawer's tray is: inside the volume.
   const sim::Pose tray = e.BodyPose(drawer::DrawerBody(0));
-  const sim::Vec3 inside = tray.position + tray.orientation * (drawer::TrayPoint(0.10, 0) + sim::Vec3(0, 0, 0.02));
+  const sim::Vec3 inside = tray.position + tray.orientation * (drawer::TrayPoint(0, 0.15) + sim::Vec3(0, 0, 0.021));
   e.PlaceFree("item", inside, tray.orientation);
   world.sim().Forward();
   EXPECT_TRUE(world.Success());

@@ -1,15 +1,22 @@
 // The three-drawer cabinet of open_drawer and put_item_in_drawer (RLBench's drawer_frame with
-// drawer_bottom / drawer_middle / drawer_top on prismatic joints), and the grasp that pulls a
-// drawer by its handle.
+// drawer_bottom / drawer_middle / drawer_top on prismatic joints, and its drawer_legs), and the
+// grasp that pulls a drawer by its handle.
 //
-// In the task base frame the cabinet stands centred on the origin on a low plinth, its front
-// facing -x (towards the robot at base yaw 0). Each drawer is a body with a slide joint whose
-// positive direction opens it along -x; its frame sits on the cabinet's front plane at the
-// height of its slot, +x pointing into the cabinet. A horizontal bar handle sticks out of each
-// drawer front; the gripper takes it from the front with the fingers opening vertically and
-// pulls the drawer by friction (the drawers are not graspable: a weld to a body that can only
-// slide fights the arm's servos at the end of the pull, since the tool orientation the IK reaches
-// is only within 1 deg of the one the grasp started with).
+// Laid out as RLBench's scene file has it, in the task base frame: a 0.375 m cube of 7.5 mm
+// boards (no dividers), open towards the base's +y (the robot's left at base yaw 0), standing on
+// four legs so that its underside is 0.089 m above the table. The three drawers are open boxes
+// 0.368 x 0.356 x 0.118 m stacked inside it; each slides on a prismatic joint along +y with a
+// range of [0, 0.30] m. A 15 mm round bar handle, 75 mm long on two short posts, sits 16 mm in
+// front of each drawer front, 0.195 m to +y of the cabinet centre and 0.163 / 0.283 / 0.403 m
+// above the table.
+//
+// The gripper takes a handle from +y with the tool pointing along -y and the fingers opening
+// vertically (RLBench's waypoints; the hand turned half a turn about the tool axis from theirs,
+// which the symmetric gripper allows: the arm then tracks the pull's start more closely) and
+// pulls the drawer by friction. The drawers are not graspable, as in RLBench, where open_drawer
+// registers no graspable object (a weld to a body that can only slide would also fight the arm's
+// servos at the end of the pull). In about 1 pull in 70 the arm's tracking lag at the start of
+// the pull (the tool swings ~2 cm off the line) wedges the bar out of the fingers.
 #pragma once
 
 #include <array>
@@ -23,49 +30,41 @@ namespace mjbench::tasks::drawer {
 
 inline constexpr std::array<const char*, 3> kLevels = {"bottom", "middle", "top"};
 
-// Cabinet dimensions (metres, task base frame).
-inline constexpr double kWidth = 0.30;                    // along y
-inline constexpr double kDepth = 0.26;                    // along x
-inline constexpr double kPlinth = 0.07;                   // height of the plinth under the carcass
-inline constexpr double kWall = 0.01;                     // carcass boards
-inline constexpr double kSlot = 0.09;                     // inner height of one drawer slot
-inline constexpr double kHeight = 4 * kWall + 3 * kSlot;  // carcass, without the plinth
-inline constexpr double kTopZ = kPlinth + kHeight;        // the cabinet's top surface
-inline constexpr double kTravel = 0.21;                   // joint range of every drawer, [0, kTravel]
-inline constexpr double kTrayDepth = 0.23;
-inline constexpr double kHandleOut = 0.047;  // handle bar centre in front of the drawer frame
+inline constexpr double kTravel = 0.30;  // joint range of every drawer, [0, kTravel] (RLBench's)
 
 std::string DrawerBody(int level);   // "drawer_bottom", ...
 std::string DrawerJoint(int level);  // "drawer_joint_bottom", ... (RLBench's names)
-// Height of the slot centre of a level above the table, in the base frame.
-double SlotCentreZ(int level);
 
-// Adds the cabinet ("drawer_frame", static) and its three drawers under `base`, and excludes
-// the drawers' contacts with the carcass they slide in.
-void AddDrawerUnit(sim::SceneBuilder& builder, sim::Body& base);
+// Adds the cabinet ("drawer_frame", static, its centre at `centre` of the task base on the table)
+// and its three drawers under `base`, and excludes the drawers' contacts with the carcass they
+// slide in and with each other.
+void AddDrawerUnit(sim::SceneBuilder& builder, sim::Body& base, const sim::Vec3& centre = sim::Vec3::Zero());
 
 // Closes every drawer.
 void InitDrawerUnit(Episode& episode);
 
-// How far the drawers slide: kTravel, times the cabinet's scale (COLOSSEUM's size factor scales
-// the whole cabinet, the handles' offsets included).
+// The cabinet's scale (COLOSSEUM's size factor scales the whole cabinet, its handles' offsets
+// included).
+double Scale(const Episode& episode);
+// How far the drawers slide: kTravel, times the cabinet's scale.
 double Travel(const Episode& episode);
 // World position of a drawer's handle bar centre at the current state.
 sim::Vec3 HandlePosition(const Episode& episode, int level);
-// The tool orientation that takes a level's handle from the front: tool z along the drawer's
-// inward axis (base +x), the fingers opening vertically. The top handle is taken from slightly
-// above: a horizontal tool at the Panda's shoulder height is a singular pose its IK cannot reach.
-sim::Quat HandleGrasp(const Episode& episode, int level);
-// Unit vector (world) along which the drawers open.
+// The tool orientation that takes a handle: tool z along the drawers' inward axis (base -y), the
+// fingers opening vertically (tool y down).
+sim::Quat HandleGrasp(const Episode& episode);
+// Unit vector (world) along which the drawers open: the base's +y.
 sim::Vec3 OpenDirection(const Episode& episode);
 
-// The drawer's inner volume (in the drawer body's frame, so it moves with the drawer).
+// RLBench's success_<level> sensor of put_item_in_drawer: a 0.3 x 0.3 x 0.075 m box inside the
+// drawer, in the drawer body's frame (so it moves with the drawer).
 Volume TrayVolume(int level);
-// A point of the tray floor (drawer frame): x from the drawer front, y across.
-sim::Vec3 TrayPoint(double x, double y);
+// A point of the tray floor's top (drawer frame): `across` along the base's x, `from_front` from
+// the drawer front's inner face towards the back.
+sim::Vec3 TrayPoint(double across, double from_front);
 
-// Expert keyframes that grasp a drawer's handle from the front and pull it open by `distance`
-// (the handle slips ~5 mm in the pads over a 0.2 m pull).
+// Expert keyframes that grasp a drawer's handle and pull it open by `distance` (RLBench's
+// waypoints: 0.087 m in front of the handle, on the handle, then pulled out).
 std::vector<planner::KeyframeAction> PullOpen(const Episode& episode, int level, double distance);
 
 }  // namespace mjbench::tasks::drawer
