@@ -10,8 +10,10 @@
 // square, which is a box; the reading that it may be a cylinder of radius 0.1 has no field behind
 // it in the file, and such a cylinder (0.2 m across) would count a bulb held beside the lamp. A
 // bulb counts once its screw base is 2 cm down the 4 cm socket; one resting on the socket's mouth
-// does not. As RLBench's step() does, the target bulb's glass turns yellow once it is detected
-// there.
+// does not. The glass stays white, as it does in RLBench: its step() means to turn the target bulb
+// yellow once it is detected, but it compares DetectedCondition.condition_met() with (True, True)
+// while that returns (met, False), so the test never holds and RLBench's demos and evaluations
+// never show a lit bulb (the same as push_buttons' plates).
 //
 // Laid out as RLBench's scene file has it, in the task base's frame (any base yaw: the file's task
 // does not override RLBench's default bounds): the lamp stands fixed at (0.033, 0.002), its socket
@@ -136,7 +138,6 @@ const char* kHolders[] = {"bulb_holder0", "bulb_holder1"};
 const char* kBulbs[] = {"bulb_phys0", "bulb_phys1"};
 const char* kGlass[] = {"bulb0", "bulb1"};
 
-const sim::Rgba kLit = {1.0, 1.0, 0.0, 1.0};  // RLBench's step() colour
 const sim::Rgba kGlassWhite = {0.95, 0.95, 0.92, 1.0};
 const sim::Rgba kMetal = {0.6, 0.6, 0.6, 1.0};  // light_bulb%d's colour in the file
 
@@ -292,18 +293,6 @@ class LightBulbIn : public Task {
 
   ConditionPtr Success(const Episode& e) const override {
     return AllOf({Detected(kBulbs[e.choice.at("target")], SuccessSensor()), NothingGrasped()});
-  }
-
-  // RLBench's step(): the target bulb lights (its glass turns yellow) once it is in the socket.
-  void Tick(Episode& e) const override {
-    if (e.choice.count("lit") != 0) return;
-    const int target = e.choice.at("target");
-    ConditionPtr in_socket = Detected(kBulbs[target], SuccessSensor());
-    in_socket->Reset(e.sim());
-    if (!in_socket->Met(e.sim())) return;
-    e.SetGeomColor(kGlass[target], kLit);
-    e.SetGeomColor(std::string(kGlass[target]) + "_neck", kLit);
-    e.choice["lit"] = 1;
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {

@@ -1,5 +1,6 @@
 // light_bulb_in: the other holder's bulb put into the lamp, or the target bulb held in the socket,
-// is not a success; letting go of the target bulb there is, and lights it.
+// is not a success; letting go of the target bulb there is. The glass never lights (RLBench's
+// step() never does).
 #include <gtest/gtest.h>
 
 #include "tasks/registry.h"
@@ -18,7 +19,7 @@ bool InSocket(TaskWorld& world, const std::string& bulb) {
   return in->Met(world.sim());
 }
 
-// The glass's red and blue: white unlit, yellow (no blue) lit.
+// The glass's blue: white unlit (a yellow, lit glass would have none).
 double GlassBlue(TaskWorld& world, int k) {
   return world.sim().model()->geom_rgba[4 * world.scene().GeomId(k == 0 ? "bulb0" : "bulb1") + 2];
 }
@@ -56,7 +57,7 @@ TEST(LightBulbInTest, TheOtherHoldersBulbInTheLampDoesNotSolve) {
     ++tried;
     EXPECT_FALSE(solved);
     EXPECT_FALSE(world.Success());
-    // The other bulb did go into the lamp, and stays unlit (RLBench lights only the target).
+    // The other bulb did go into the lamp, and stays unlit.
     EXPECT_TRUE(InSocket(world, Bulb(1 - target)));
     EXPECT_GT(GlassBlue(world, 1 - target), 0.5);
   }
@@ -75,11 +76,11 @@ TEST(LightBulbInTest, BulbHeldInTheSocketDoesNotSolve) {
   EXPECT_GT(GlassBlue(world, target), 0.5);
   EXPECT_FALSE(RunKeys(world, keys));
   EXPECT_TRUE(InSocket(world, Bulb(target)));
-  // Letting go there finishes the task; the bulb has lit.
+  // Letting go there finishes the task; the bulb stays unlit, as in RLBench.
   planner::KeyframeAction release = keys[5];
   release.gripper_open = true;
   EXPECT_TRUE(RunKeys(world, {release}));
-  EXPECT_LT(GlassBlue(world, target), 0.1);
+  EXPECT_GT(GlassBlue(world, target), 0.5);
   EXPECT_GT(GlassBlue(world, 1 - target), 0.5);
 }
 
