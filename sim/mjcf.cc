@@ -96,6 +96,8 @@ void WriteGeom(std::ostringstream& os, const Geom& g, const std::string& indent)
     os << Attr("density", Num(g.density));
   }
   if (!g.solref.empty()) os << Attr("solref", g.solref);
+  if (!g.solimp.empty()) os << Attr("solimp", g.solimp);
+  if (g.priority != 0) os << Attr("priority", std::to_string(g.priority));
   os << "/>\n";
 }
 

@@ -50,6 +50,8 @@ struct Geom {
   double density = 1000.0;
   int condim = 3;
   std::string solref;  // empty: MuJoCo default
+  std::string solimp;  // empty: MuJoCo default
+  int priority = 0;    // MuJoCo's contact priority: the higher geom's solref/solimp/friction rule a pair
 };
 
 enum class JointType { kFree, kBall, kSlide, kHinge };
