@@ -32,6 +32,18 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   reach_and_drag.mass = {{"cube"}, 0.5, 2.5, false};
   c["reach_and_drag"] = reach_and_drag;
 
+  // place_wine_at_rack_location.yaml: the bottle is manipulated, the rack's two levels receive
+  // it; the rack's colour (one draw per level) and texture (plane mapping), the bottle's colour;
+  // sizes in [0.85, 1.15], the rack's levels by one draw. No bottle texture (its index is off in
+  // the strategy json), no friction or mass factor (enabled there, but no config entry).
+  TaskFactors place_wine;
+  place_wine.mo_color = {{"wine_bottle"}, false};
+  place_wine.ro_color = {{"rack_bottom", "rack_top"}, false};
+  place_wine.ro_texture = {{"rack_bottom", "rack_top"}, false};
+  place_wine.mo_size = {{"wine_bottle"}, 0.85, 1.15, false};
+  place_wine.ro_size = {{"rack_bottom", "rack_top"}, 0.85, 1.15, true};
+  c["place_wine_at_rack_location"] = place_wine;
+
   for (auto& [name, f] : c) {
     f.task = name;
     f.from_colosseum = true;
