@@ -44,6 +44,18 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   place_wine.ro_size = {{"rack_bottom", "rack_top"}, 0.85, 1.15, true};
   c["place_wine_at_rack_location"] = place_wine;
 
+  // put_money_in_safe.yaml: the stack (dollar_stack with its two print faces, one body here) is
+  // manipulated, the safe and its door receive; one colour for each group; the stack's texture at
+  // uv 0.25; the stack's size in [0.5, 1] (the safe's size is off in its json); no friction or
+  // mass factor.
+  TaskFactors put_money_in_safe;
+  put_money_in_safe.mo_color = {{"dollar_stack"}, true};
+  put_money_in_safe.ro_color = {{"safe_body", "safe_door"}, true};
+  put_money_in_safe.mo_texture = {{"dollar_stack"}, false, sim::TextureMapping::kPlane, 0.25};
+  put_money_in_safe.ro_texture = {{"safe_body", "safe_door"}, false};
+  put_money_in_safe.mo_size = {{"dollar_stack"}, 0.5, 1.0, true};
+  c["put_money_in_safe"] = put_money_in_safe;
+
   for (auto& [name, f] : c) {
     f.task = name;
     f.from_colosseum = true;

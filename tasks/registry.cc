@@ -22,6 +22,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(reach_and_drag)              \
   X(sweep_to_dustpan_of_size)    \
   X(light_bulb_in)               \
+  X(put_money_in_safe)           \
   X(place_wine_at_rack_location) \
   X(insert_onto_square_peg)      \
   /* end of the task list */
