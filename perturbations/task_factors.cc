@@ -12,6 +12,19 @@ namespace {
 std::map<std::string, TaskFactors> ColosseumConfigs() {
   std::map<std::string, TaskFactors> c;
 
+  // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
+  // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
+  // the pillars' texture with cube mapping at uv 0.1; the ring's size in [1, 1.5], the pillars'
+  // in [0.85, 1.15] by one draw. No ring texture (its index is off in the strategy json), no
+  // friction or mass factor (enabled there, but no config entry).
+  TaskFactors insert_onto_square_peg;
+  insert_onto_square_peg.mo_color = {{"square_ring"}, false};
+  insert_onto_square_peg.ro_color = {{"pillar0", "pillar1", "pillar2"}, false};
+  insert_onto_square_peg.ro_texture = {{"pillar0", "pillar1", "pillar2"}, false, sim::TextureMapping::kCube, 0.1};
+  insert_onto_square_peg.mo_size = {{"square_ring"}, 1.0, 1.5, false};
+  insert_onto_square_peg.ro_size = {{"pillar0", "pillar1", "pillar2"}, 0.85, 1.15, true};
+  c["insert_onto_square_peg"] = insert_onto_square_peg;
+
   // open_drawer.yaml: the cabinet's colour (frame, legs and the three drawers, one colour each)
   // and the frame's size in [0.75, 1]; no receiver, no texture, friction or mass factor.
   TaskFactors open_drawer;

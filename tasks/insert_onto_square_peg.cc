@@ -36,8 +36,17 @@
 //   hand stays clear of the pillars and keeps the wrist in range at the grasp and over the pillar.
 // - Contact: the ring's geoms carry a stiff solref/solimp at a higher priority (with MuJoCo's
 //   defaults the gripper's squeeze pushed the pads through its 1 cm walls: 2-7 mm deep contacts and
-//   rings grasped tilted; now under 0.1 mm), and the pillars a friction of 0.3 rather than 1 so a
-//   slightly tilted ring slides down rather than wedging (chosen, not yet compared with 1).
+//   rings grasped tilted; now under 0.1 mm). With the priority the ring's own friction (MuJoCo's
+//   default, 1) rules its contacts with the pillars, so the pillars keep the default too: a
+//   friction of 0.3 on them, once meant to keep a tilted ring from wedging, gave the same figures
+//   (test 25/25, train 48/50, the same two failures, which were the launch below) because it never
+//   reached a contact.
+// - The ring rests on four hidden capsules under its walls, 0.3 mm below them, not on the walls'
+//   boxes: resting flush on the table's or the plate's box with the stiff contacts, a wall got
+//   MuJoCo 2.2's metre-deep box-box contacts at the table's far corners and launched the ring
+//   while it lay waiting for the grasp (4 of the first 100 train seeds within 4 s at rest; none
+//   with the capsules; the two train failures of the first version). Expert: test 25/25, train
+//   50/50.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -54,6 +63,8 @@ namespace mjbench::tasks {
 namespace {
 
 using parts::Box;
+using parts::Capsule;
+using parts::CollisionOnly;
 
 // Heights are above the table (the task base's z), as in the scene file.
 constexpr double kPlateTop = 0.02;
@@ -63,13 +74,18 @@ constexpr double kPillarX[3] = {-0.125, 0.0, 0.125};
 constexpr double kPillarY = -0.075;
 constexpr double kPillarHalf = 0.0125;
 constexpr double kPillarHeight = 0.12;
-constexpr double kPillarFriction = 0.3;
 const char* kPillars[] = {"pillar0", "pillar1", "pillar2"};
 
 // The ring: walls 1 cm thick and 1 cm tall, 5 cm across outside.
 constexpr double kRingHalf = 0.025;
 constexpr double kWallHalf = 0.005;
 constexpr double kRingMass = 0.02;
+// What the ring rests on: under each wall, along its length, a hidden capsule that reaches this
+// far below the walls (see the top comment); inside the wall's footprint, so the hole and its
+// clearance are the walls' own.
+constexpr double kFootRadius = 0.002;
+constexpr double kFootBelow = 0.0003;
+constexpr double kFootMass = 0.0005;
 // The ring's contacts (they rule every pair it is in): stiff enough that the gripper's squeeze
 // (20 N on a 20 g ring) presses a pad well under a millimetre into a wall; with MuJoCo's defaults
 // (and the default solmix averaging with the pad's), the pads go through the 1 cm walls.
@@ -140,12 +156,10 @@ class InsertOntoSquarePeg : public Task {
       sim::Body pillar;
       pillar.name = kPillars[k];
       pillar.pos = sim::Vec3(kPillarX[k], kPillarY, kPlateTop);
-      sim::Geom g = Box({.name = kPillars[k],
-                         .half = {kPillarHalf, kPillarHalf, kPillarHeight / 2},
-                         .pos = {0, 0, kPillarHeight / 2},
-                         .rgba = {1, 1, 1, 1}});  // recoloured per episode
-      g.friction.x() = kPillarFriction;
-      pillar.geoms.push_back(g);
+      pillar.geoms.push_back(Box({.name = kPillars[k],
+                                  .half = {kPillarHalf, kPillarHalf, kPillarHeight / 2},
+                                  .pos = {0, 0, kPillarHeight / 2},
+                                  .rgba = {1, 1, 1, 1}}));  // recoloured per episode
       base.children.push_back(pillar);
     }
 
@@ -153,27 +167,35 @@ class InsertOntoSquarePeg : public Task {
     ring.name = "square_ring";
     ring.joints.push_back(sim::FreeJoint("square_ring_free"));
     const double centre = kRingHalf - kWallHalf;  // a wall's centre from the ring's axis
-    const double wall_mass = kRingMass / 4;
-    ring.geoms.push_back(Box({.name = "square_ring_wall_px",
-                              .half = {kWallHalf, kRingHalf, kWallHalf},
-                              .pos = {centre, 0, 0},
-                              .rgba = kRingColor,
-                              .mass = wall_mass * 1.25}));
-    ring.geoms.push_back(Box({.name = "square_ring_wall_nx",
-                              .half = {kWallHalf, kRingHalf, kWallHalf},
-                              .pos = {-centre, 0, 0},
-                              .rgba = kRingColor,
-                              .mass = wall_mass * 1.25}));
-    ring.geoms.push_back(Box({.name = "square_ring_wall_py",
-                              .half = {centre - kWallHalf, kWallHalf, kWallHalf},
-                              .pos = {0, centre, 0},
-                              .rgba = kRingColor,
-                              .mass = wall_mass * 0.75}));
-    ring.geoms.push_back(Box({.name = "square_ring_wall_ny",
-                              .half = {centre - kWallHalf, kWallHalf, kWallHalf},
-                              .pos = {0, -centre, 0},
-                              .rgba = kRingColor,
-                              .mass = wall_mass * 0.75}));
+    const double foot_z = -kWallHalf - kFootBelow + kFootRadius;
+    const sim::Quat along_x = parts::AxisAngle(sim::Vec3::UnitY(), M_PI / 2);
+    const sim::Quat along_y = parts::AxisAngle(sim::Vec3::UnitX(), M_PI / 2);
+    // The two walls along y are the ring's full 5 cm, the two along x fit between them.
+    struct Wall {
+      const char* name;
+      sim::Vec3 at, half;
+      sim::Quat along;
+      double half_length;
+    };
+    const Wall walls[4] = {
+        {"px", {centre, 0, 0}, {kWallHalf, kRingHalf, kWallHalf}, along_y, kRingHalf},
+        {"nx", {-centre, 0, 0}, {kWallHalf, kRingHalf, kWallHalf}, along_y, kRingHalf},
+        {"py", {0, centre, 0}, {centre - kWallHalf, kWallHalf, kWallHalf}, along_x, centre - kWallHalf},
+        {"ny", {0, -centre, 0}, {centre - kWallHalf, kWallHalf, kWallHalf}, along_x, centre - kWallHalf},
+    };
+    for (const Wall& w : walls) {
+      const std::string n = std::string("square_ring_wall_") + w.name;
+      // The walls share the mass by length (their half lengths add up to 8 cm).
+      const double mass = (kRingMass - 4 * kFootMass) * w.half_length / 0.08;
+      ring.geoms.push_back(Box({.name = n, .half = w.half, .pos = w.at, .rgba = kRingColor, .mass = mass}));
+      ring.geoms.push_back(CollisionOnly(Capsule({.name = n + "_foot",
+                                                  .radius = kFootRadius,
+                                                  .half_length = w.half_length - kFootRadius,
+                                                  .pos = {w.at.x(), w.at.y(), foot_z},
+                                                  .quat = w.along,
+                                                  .rgba = kRingColor,
+                                                  .mass = kFootMass})));
+    }
     for (sim::Geom& g : ring.geoms) {
       g.solref = kRingSolref;
       g.solimp = kRingSolimp;
@@ -201,7 +223,7 @@ class InsertOntoSquarePeg : public Task {
     parts::SpawnBoundary boundary(kBoundaryCentre, kBoundaryHalf);
     const double s = Scale(e, "square_ring");
     const parts::SpawnBoundary::Placement at = boundary.Place(rng, Eigen::Vector2d(s * kRingHalf, s * kRingHalf));
-    const sim::Vec3 p(at.position.x(), at.position.y(), s * kWallHalf + parts::kRestGap);
+    const sim::Vec3 p(at.position.x(), at.position.y(), s * (kWallHalf + kFootBelow) + parts::kRestGap);
     e.PlaceFree("square_ring", e.ToWorld(p), e.ToWorld(parts::Yaw(at.yaw)));
     parts::RequireReach(e, e.ToWorld(p), 0.3, kMaxReach);
     parts::RequireReach(e, e.ToWorld({kPillarX[chosen], kPillarY, kPlateTop}), 0.3, kMaxReach);
@@ -219,7 +241,7 @@ class InsertOntoSquarePeg : public Task {
     const int chosen = e.choice.at("pillar");
     const sim::Pose ring_pose = e.BodyPose("square_ring");
     const sim::Vec3 ring = ring_pose.position;
-    const double ring_half_height = Scale(e, "square_ring") * kWallHalf;
+    const double ring_bottom = Scale(e, "square_ring") * (kWallHalf + kFootBelow);  // below its centre
     const sim::Pose pillar_pose = e.BodyPose(kPillars[chosen]);
     const sim::Vec3 pillar = pillar_pose.position;
     const double pillar_top = pillar.z() + Scale(e, kPillars[chosen]) * kPillarHeight;
@@ -227,8 +249,8 @@ class InsertOntoSquarePeg : public Task {
     // The tool over the ring's centre: `hold` above it while carrying it.
     const double grasp_z = table + parts::kToolAboveFingertips + kFingertipsAboveTable;
     const double hold = grasp_z - ring.z();
-    const double carry_z = pillar_top + kCarryClearance + ring_half_height + hold;
-    const double entry_z = pillar_top + kEntryClearance + ring_half_height + hold;
+    const double carry_z = pillar_top + kCarryClearance + ring_bottom + hold;
+    const double entry_z = pillar_top + kEntryClearance + ring_bottom + hold;
     const double release_z = pillar_top - kHandBoxAboveTool + kReleaseClearance;
 
     // The grasp squares the fingers to two opposite walls: tool yaws ring + k pi/2. Over the
