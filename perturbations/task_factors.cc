@@ -45,6 +45,17 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   reach_and_drag.mass = {{"cube"}, 0.5, 2.5, false};
   c["reach_and_drag"] = reach_and_drag;
 
+  // stack_cups.yaml: the three cups are the manipulated objects (no receiver): colour and texture
+  // one draw per cup (plane mapping), one scale in [0.75, 1.25] for all three (scale_same); one
+  // distractor; no friction or mass factor (its json switches them on, but no yaml entry matches).
+  // The task's set-up recolours the cups after MO_Color, as COLOSSEUM's init_episode does.
+  TaskFactors stack_cups;
+  stack_cups.mo_color = {{"cup1", "cup2", "cup3"}, false};
+  stack_cups.mo_texture = {{"cup1", "cup2", "cup3"}, false};
+  stack_cups.mo_size = {{"cup1", "cup2", "cup3"}, 0.75, 1.25, true};
+  stack_cups.distractors = 1;
+  c["stack_cups"] = stack_cups;
+
   // place_wine_at_rack_location.yaml: the bottle is manipulated, the rack's two levels receive
   // it; the rack's colour (one draw per level) and texture (plane mapping), the bottle's colour;
   // sizes in [0.85, 1.15], the rack's levels by one draw. No bottle texture (its index is off in
