@@ -85,8 +85,7 @@ constexpr double kSocketFloorBottom = 0.2758;
 constexpr double kSocketFloorTop = 0.2930;
 constexpr double kSocketWallCentre = 0.021;                         // from the socket's axis to a wall's centre
 constexpr double kSocketWallHalf[3] = {0.00295, 0.00965, 0.02595};  // thickness, width, height
-constexpr double kSocketWallBottom = 0.2815;
-constexpr double kSocketTop = 0.3334;
+constexpr double kSocketWallBottom = 0.2815;                        // the walls reach 0.3334 m, the socket's top
 // RLBench's `success` sensor, in the lamp's frame.
 const sim::Vec3 kSensorCentre(0, 0, 0.2788 + 0.0175), kSensorHalf(0.01, 0.01, 0.0175);
 
@@ -97,8 +96,7 @@ constexpr double kHolderDiscBottom = -0.0091;
 constexpr double kHolderDiscTop = 0.0133;
 constexpr double kHolderWallCentre = 0.0273;
 constexpr double kHolderWallHalf[3] = {0.003835, 0.01254, 0.02624};
-constexpr double kHolderWallBottom = 0.0128;
-constexpr double kHolderTop = 0.0652;
+constexpr double kHolderWallBottom = 0.0128;  // the walls reach 0.0652 m, the holder's rim
 
 // The bulb (bulb_phys), about its origin: the glass sphere above, the screw base below.
 constexpr double kBulbInHolder = 0.0712;  // the origin's height in its holder
