@@ -26,6 +26,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(place_wine_at_rack_location) \
   X(insert_onto_square_peg)      \
   X(stack_cups)                  \
+  X(place_cups)                  \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
