@@ -27,6 +27,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(insert_onto_square_peg)      \
   X(stack_cups)                  \
   X(place_cups)                  \
+  X(place_shape_in_shape_sorter) \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
