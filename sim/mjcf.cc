@@ -180,8 +180,9 @@ std::string MjcfDocument::ToXml() const {
   os << "  <option" << Attr("timestep", Num(o.timestep)) << Attr("integrator", o.integrator) << Attr("cone", o.cone)
      << Attr("iterations", std::to_string(o.iterations)) << Attr("gravity", V3(o.gravity)) << "/>\n";
   // Constraint memory is allocated per mjData (MuJoCo 2.2 has no dynamic arena): enough rows for
-  // a cluttered task, small enough that a world is cheap to create.
-  os << "  <size njmax=\"800\" nconmax=\"200\"/>\n";
+  // a cluttered task, small enough that a world is cheap to create. stack_cups' three cups of
+  // eighteen boards filled 800 rows once while a placement was being tried (clang's numerics).
+  os << "  <size njmax=\"2000\" nconmax=\"500\"/>\n";
   os << "  <statistic" << Attr("extent", Num(o.extent)) << Attr("center", V3(o.center)) << "/>\n";
   os << "  <visual>\n"
      << "    <global" << Attr("offwidth", std::to_string(o.offscreen_width))

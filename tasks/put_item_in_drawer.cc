@@ -78,19 +78,19 @@ class PutItemInDrawer : public Task {
     const int level = e.variation();
     const sim::Vec3 out = drawer::OpenDirection(e);
     const sim::Vec3 up(0, 0, 1);
-    // 1-4: open the drawer; 5: let go of the handle; 6: back away along the drawer.
+    // 1-3: open the drawer; 4: let go of the handle; 5: back away along the drawer.
     const sim::Vec3 handle = drawer::HandlePosition(e, level);
     std::vector<planner::KeyframeAction> k = drawer::PullOpen(e, level, kPull);
     const planner::KeyframeAction pulled = k.back();
     k.push_back(Keyframe(pulled.position, pulled.orientation, true, true));
     k.push_back(Keyframe(pulled.position + kBackAway * out, pulled.orientation, true));
 
-    // 7: between the drawer and the block, the hand turned down.
+    // 6: between the drawer and the block, the hand turned down.
     const sim::Quat place = TopDownGrasp(NearestYaw(e.base_yaw(), M_PI));
     const sim::Vec3 between = e.ToWorld(kBetween);
     k.push_back(Keyframe(between, place, true));
 
-    // 8-10: pick the block from the cabinet's top, across two of its faces.
+    // 7-9: pick the block from the cabinet's top, across two of its faces.
     const sim::Pose item = e.BodyPose("item");
     const sim::Vec3 ix = item.orientation * sim::Vec3::UnitX();
     const double face = std::atan2(ix.y(), ix.x());
@@ -102,7 +102,7 @@ class PutItemInDrawer : public Task {
     k.push_back(Keyframe(item.position, pick, false, true));
     k.push_back(Keyframe(item.position + kAbove * up, pick, false, true));
 
-    // 11-13: back between, to the drop point over the open drawer, release.
+    // 10-12: back between, to the drop point over the open drawer, release.
     const sim::Vec3 drop = handle + kDropOut * out + kDropUp * up;
     k.push_back(Keyframe(between, place, false));
     k.push_back(Keyframe(drop, place, false));

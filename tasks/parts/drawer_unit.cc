@@ -186,10 +186,12 @@ std::vector<planner::KeyframeAction> PullOpen(const Episode& episode, int level,
   const sim::Vec3 handle = HandlePosition(episode, level);
   const sim::Vec3 out = OpenDirection(episode);
   const sim::Quat grasp = HandleGrasp(episode);
+  // Onto the bar and close there in one keyframe, as RLBench's waypoint1 closes the gripper once
+  // there: with a keyframe of its own the arm can stop for a single tick before the fingers move,
+  // too briefly for PerAct's keyframe discovery to see it.
   return {
       Keyframe(handle + 0.087 * Scale(episode) * out, grasp, true),  // in front of the handle
-      Keyframe(handle, grasp, true, true),                           // fingers around the bar
-      Keyframe(handle, grasp, false, true),                          // close on the bar
+      Keyframe(handle, grasp, false, true),                          // fingers around the bar, closed
       Keyframe(handle + distance * out, grasp, false, true),         // pull along the drawer's axis
   };
 }

@@ -64,7 +64,7 @@ Volume TrayVolume(int level);
 sim::Vec3 TrayPoint(double across, double from_front);
 
 // Expert keyframes that grasp a drawer's handle and pull it open by `distance` (RLBench's
-// waypoints: 0.087 m in front of the handle, on the handle, then pulled out).
+// waypoints: 0.087 m in front of the handle, on the handle closing the gripper, then pulled out).
 std::vector<planner::KeyframeAction> PullOpen(const Episode& episode, int level, double distance);
 
 }  // namespace mjbench::tasks::drawer
