@@ -557,7 +557,9 @@ class PlaceShapeInShapeSorter : public Task {
     for (const Shape& o : Shapes()) {
       if (o.body != s.body) around.push_back({e.BodyPose(o.body).position, o.footprint_half.norm()});
     }
-    around.push_back({e.ToWorld(kSorterAt), kTopHalf});  // its top's sides; the boundary faces one
+    // The sorter's top as the circle around its square (its corners reach kTopHalf * sqrt 2: with
+    // the inscribed circle the hand caught a corner going down to the moon in one training scene).
+    around.push_back({e.ToWorld(kSorterAt), kTopHalf * std::sqrt(2.0)});
 
     // Of the equivalent grasps and the turns after which the shape fits, the one whose hand stays
     // clear and whose wrist stays nearest the middle of its range.
