@@ -127,7 +127,14 @@ IkResult IkSolver::Solve(const sim::Pose& target, const Eigen::VectorXd& current
   sim::Rng rng(seed);
   double best_score = 1e300;
   const double orientation_scale = 0.01;  // 1 deg weighs like 1 cm when ranking failed attempts
-  for (int attempt = 0; attempt <= options.restarts; ++attempt) {
+  // While no seed has converged, the search goes on past `restarts`, up to this many times as
+  // many seeds: a pose reachable only near a joint limit (place_wine_at_rack_location's lift
+  // after its neck grasp, under clang's numerics) took more than 40 and fewer than 150. A search
+  // that found a solution ends exactly where it did before.
+  constexpr int kRestartsWhileNoneFound = 4;
+  for (int attempt = 0; attempt <= options.restarts ||
+                        (result.solutions.empty() && attempt <= kRestartsWhileNoneFound * options.restarts);
+       ++attempt) {
     Eigen::VectorXd q(dof());
     if (attempt == 0) {
       q = current;
