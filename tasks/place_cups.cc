@@ -126,14 +126,6 @@ sim::Pose Compose(const sim::Pose& a, const sim::Pose& b) {
 std::string Mug(int c) { return "mug" + std::to_string(c); }
 std::string Spoke(int k) { return "place_cups_holder_spoke" + std::to_string(k); }
 
-sim::Quat FromAxes(const sim::Vec3& x, const sim::Vec3& y, const sim::Vec3& z) {
-  Eigen::Matrix3d m;
-  m.col(0) = x;
-  m.col(1) = y;
-  m.col(2) = z;
-  return sim::Quat(m).normalized();
-}
-
 // Spoke k's frame in the tree's frame: z along the spoke (outwards, 20 degrees up), x down and
 // inwards, y horizontal; the origin at the spoke's centre.
 sim::Pose SpokeFrame(int k) {
@@ -141,8 +133,8 @@ sim::Pose SpokeFrame(int k) {
   const sim::Vec3 out(std::cos(az), std::sin(az), 0.0);
   const double c = std::cos(kSpokeTilt), s = std::sin(kSpokeTilt);
   sim::Pose p;
-  p.orientation =
-      FromAxes(s * out - c * sim::Vec3::UnitZ(), sim::Vec3(-out.y(), out.x(), 0.0), c * out + s * sim::Vec3::UnitZ());
+  p.orientation = parts::FromAxes(s * out - c * sim::Vec3::UnitZ(), sim::Vec3(-out.y(), out.x(), 0.0),
+                                  c * out + s * sim::Vec3::UnitZ());
   p.position = kSpokeOut * out + sim::Vec3(0, 0, k % 2 == 0 ? kSpokeHigh : kSpokeLow);
   return p;
 }
@@ -159,7 +151,7 @@ Volume SpokeSensor(int k) {
 sim::Pose GraspInMug(double a) {
   sim::Pose g;
   g.position = sim::Vec3(0, kBodyAxisY, kGraspZ);
-  g.orientation = FromAxes({-std::sin(a), std::cos(a), 0}, {std::cos(a), std::sin(a), 0}, {0, 0, -1});
+  g.orientation = parts::FromAxes({-std::sin(a), std::cos(a), 0}, {std::cos(a), std::sin(a), 0}, {0, 0, -1});
   return g;
 }
 
@@ -171,7 +163,7 @@ sim::Pose MugOnSpoke(const sim::Vec3& hole, bool clockwise, double lowered = 0.0
   const double roll = clockwise ? kHangRoll : -kHangRoll;
   const sim::Vec3 x(0, 0, clockwise ? 1 : -1), y(std::cos(roll), std::sin(roll), 0);
   sim::Pose m;
-  m.orientation = FromAxes(x, y, x.cross(y));
+  m.orientation = parts::FromAxes(x, y, x.cross(y));
   m.position = hole - lowered * x.cross(y) - m.orientation * kHoleCentre;
   return m;
 }

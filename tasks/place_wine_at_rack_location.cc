@@ -107,21 +107,13 @@ constexpr double kTilt = 15.0 * M_PI / 180.0;  // waypoint3's tilt about the bas
 // Horizontal distances from the robot's base within which the expert's waypoints must lie.
 constexpr double kMinReach = 0.33, kMaxReach = 0.72;
 
-sim::Quat FromAxes(const sim::Vec3& x, const sim::Vec3& y, const sim::Vec3& z) {
-  Eigen::Matrix3d m;
-  m.col(0) = x;
-  m.col(1) = y;
-  m.col(2) = z;
-  return sim::Quat(m).normalized();
-}
-
 // The tool's orientations of the file's waypoints, in the base's (or the bottle's) frame.
-sim::Quat NeckGrasp() { return FromAxes({0, 0, 1}, {0, -1, 0}, {1, 0, 0}); }
+sim::Quat NeckGrasp() { return parts::FromAxes({0, 0, 1}, {0, -1, 0}, {1, 0, 0}); }
 sim::Quat BeforeSlot() {
   const double c = std::cos(kTilt), s = std::sin(kTilt);
-  return FromAxes({0, -c, -s}, {-1, 0, 0}, {0, s, -c});
+  return parts::FromAxes({0, -c, -s}, {-1, 0, 0}, {0, s, -c});
 }
-sim::Quat InSlot() { return FromAxes({0, -1, 0}, {-1, 0, 0}, {0, 0, -1}); }
+sim::Quat InSlot() { return parts::FromAxes({0, -1, 0}, {-1, 0, 0}, {0, 0, -1}); }
 
 double Scale(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 

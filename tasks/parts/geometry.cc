@@ -71,6 +71,14 @@ double WrapAngle(double a) {
   return a - M_PI;
 }
 
+sim::Quat FromAxes(const sim::Vec3& x, const sim::Vec3& y, const sim::Vec3& z) {
+  Eigen::Matrix3d m;
+  m.col(0) = x;
+  m.col(1) = y;
+  m.col(2) = z;
+  return sim::Quat(m).normalized();
+}
+
 double NearestTurn(double angle, double period, double reference) {
   return reference + std::remainder(angle - reference, period);
 }

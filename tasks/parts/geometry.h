@@ -81,6 +81,9 @@ sim::Geom CollisionOnly(sim::Geom geom);
 sim::Quat Yaw(double yaw);
 // Rotation by `angle` about a unit axis.
 sim::Quat AxisAngle(const sim::Vec3& axis, double angle);
+// The rotation whose columns are the given (orthonormal) axes: a frame written as where its x, y
+// and z point.
+sim::Quat FromAxes(const sim::Vec3& x, const sim::Vec3& y, const sim::Vec3& z);
 
 // Angles. One helper per question an expert asks:
 // `a` wrapped into [-pi, pi).
