@@ -61,6 +61,8 @@ endif()
 # Where the project's own assets live; binaries also accept MJBENCH_ASSETS at run time.
 set(MJBENCH_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
+include(cmake/precompiled_headers.cmake)
+
 add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(tasks)

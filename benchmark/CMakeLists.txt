@@ -14,6 +14,7 @@ add_library(mjbench_benchmark
   sweep.cc
   video.cc)
 target_include_directories(mjbench_benchmark PUBLIC ${PROJECT_SOURCE_DIR})
+mjbench_use_precompiled_headers(mjbench_benchmark LIBRARY)
 target_include_directories(mjbench_benchmark SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_compile_definitions(mjbench_benchmark PRIVATE
   MJBENCH_PROTOCOL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/protocols"

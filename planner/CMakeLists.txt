@@ -17,5 +17,6 @@ add_library(mjbench_planner
   trajectory.cc
   volume_overlap.cc)
 target_include_directories(mjbench_planner PUBLIC ${PROJECT_SOURCE_DIR})
+mjbench_use_precompiled_headers(mjbench_planner LIBRARY)
 target_include_directories(mjbench_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIR} ${Boost_INCLUDE_DIRS})
 target_link_libraries(mjbench_planner PUBLIC mjbench_sim PRIVATE ${OMPL_LIBRARY} fcl)

@@ -5,6 +5,7 @@ add_library(mjbench_policy
   random_policy.cc
   registry.cc)
 target_include_directories(mjbench_policy PUBLIC ${PROJECT_SOURCE_DIR})
+mjbench_use_precompiled_headers(mjbench_policy LIBRARY)
 target_link_libraries(mjbench_policy PUBLIC mjbench_planner mjbench_sim)
 
 if(MJBENCH_WITH_TORCH)

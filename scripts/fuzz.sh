@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds (if needed) and runs the libFuzzer targets of fuzz/, each for SECONDS (30), one after the
-# other, and fails on any crash, leak, timeout or sanitizer report. Prints the executions per target.
+# Builds (if needed) and runs the libFuzzer targets of fuzz/, each for SECONDS (30), as many at once
+# as there are cores, and fails on any crash, leak, timeout or sanitizer report. Prints the
+# executions per target.
 #   protocol record demo urdf_import safetensors: build-asan/ (clang-14, ASan + UBSan, no libtorch;
 #     scripts/sanitize.sh configures it), run by default and in CI;
 #   demo_image: the demo reader on raw HDF5 bytes (build-asan/), only when named: it finds
@@ -51,11 +52,11 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0"
 out=build-asan/fuzz-runs
 mkdir -p "$out"
-failed=()
-for t in "${targets[@]}"; do
-  build=build-asan
+# One target per core at a time: a libFuzzer run uses one core, so on 2 cores two run side by side
+# and the whole run takes half as long, each target still getting its SECONDS.
+fuzz_one() {
+  local t=$1 build=build-asan extra=()
   export ASAN_OPTIONS="$asan_options"
-  extra=()
   if [ "$t" = checkpoint ]; then
     build=build-fuzz-torch
     # libtorch is not instrumented: the containers it fills carry no ASan annotations.
@@ -63,23 +64,37 @@ for t in "${targets[@]}"; do
     extra=(-use_value_profile=1)
   fi
   mkdir -p "$out/corpus/$t"
-  log="$out/$t.log"
   # -timeout: an input that takes 20 s is a hang; -rss_limit_mb: one that needs 2 GB is a failure.
   if "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
-    -artifact_prefix="$out/$t-" "$out/corpus/$t" "fuzz/corpus/$t" > "$log" 2>&1; then
-    status=ok
+    -artifact_prefix="$out/$t-" "$out/corpus/$t" "fuzz/corpus/$t" > "$out/$t.log" 2>&1; then
+    echo ok > "$out/$t.status"
   else
-    status=FAILED
-    failed+=("$t")
+    echo FAILED > "$out/$t.status"
   fi
+}
+jobs_max=$(nproc)
+running=0
+for t in "${targets[@]}"; do
+  rm -f "$out/$t.status"
+  if ((running >= jobs_max)); then
+    wait -n || true
+    running=$((running - 1))
+  fi
+  fuzz_one "$t" &
+  running=$((running + 1))
+done
+wait
+failed=()
+for t in "${targets[@]}"; do
+  log="$out/$t.log"
+  status=$(cat "$out/$t.status" 2>/dev/null || echo FAILED)
+  [ "$status" = ok ] || failed+=("$t")
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   corpus="$(find "$out/corpus/$t" -type f | wc -l) inputs in $out/corpus/$t"
   if [ "$status" = ok ]; then
     echo "fuzz: $t: ${runs:-?} executions in $seconds s ($corpus): ok"
   else
     echo "fuzz: $t: FAILED after ${runs:-?} executions ($corpus)"
-  fi
-  if [ "$status" = FAILED ]; then
     grep -m1 -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:|==ERROR|Test unit written' "$log" || true
     tail -40 "$log"
   fi

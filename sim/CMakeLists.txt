@@ -13,6 +13,7 @@ add_library(mjbench_sim
   simulation.cc
   urdf_import.cc)
 target_include_directories(mjbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
+mjbench_use_precompiled_headers(mjbench_sim LIBRARY)
 target_compile_definitions(mjbench_sim PRIVATE MJBENCH_ASSET_DIR="${MJBENCH_ASSET_DIR}")
 if(MJBENCH_GL STREQUAL "egl")
   target_compile_definitions(mjbench_sim PRIVATE MJBENCH_GL_EGL=1)

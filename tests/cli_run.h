@@ -29,7 +29,13 @@ inline Output Shell(const std::string& cmd) {
 
 #ifdef MJBENCH_CLI
 // Runs the mjbench binary with arguments (shell-quoted by the caller where needed), stderr included.
-inline Output Mjbench(const std::string& args) { return Shell(std::string(MJBENCH_CLI) + " " + args + " 2>&1"); }
+// (Appended in place: with the precompiled headers, GCC 12 at -O3 reports a false -Warray-bounds
+// inside libstdc++'s string code for the chained operator+ this was.)
+inline Output Mjbench(const std::string& args) {
+  std::string cmd = MJBENCH_CLI;
+  cmd.append(" ").append(args).append(" 2>&1");
+  return Shell(cmd);
+}
 #endif
 
 }  // namespace mjbench::testing

@@ -8,7 +8,13 @@ function(flow2act_torch_library name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_include_directories(${name} SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
   target_link_libraries(${name} PUBLIC ${TORCH_LIBRARIES})
-  target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+  # libtorch's header takes ~15 s to parse: the first library precompiles it, the rest reuse that
+  # (same flags: all four are built the same way).
+  if(NOT TARGET flow2act_ssd OR name STREQUAL "flow2act_ssd")
+    target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+  else()
+    target_precompile_headers(${name} REUSE_FROM flow2act_ssd)
+  endif()
 endfunction()
 
 # Pieces that depend on nothing else of the project (each testable alone).
