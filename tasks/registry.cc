@@ -28,6 +28,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(stack_cups)                  \
   X(place_cups)                  \
   X(place_shape_in_shape_sorter) \
+  X(put_groceries_in_cupboard)   \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
