@@ -29,6 +29,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(place_cups)                  \
   X(place_shape_in_shape_sorter) \
   X(put_groceries_in_cupboard)   \
+  X(unplug_charger)              \
   /* end of the task list */
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
