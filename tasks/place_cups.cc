@@ -17,7 +17,8 @@
 //
 // A mug is a thin-walled cup 6.6 cm across and 8.3 cm tall with a handle ring on one side, as the
 // file's 51-part collision compound has it: twelve 5 mm wall boxes around the body, a thick
-// bottom, and a handle of two arms and a post around a 2.1 x 3.0 cm hole, which a spoke threads.
+// bottom, and a handle of two arms and a post around a 2.1 x 3.0 cm hole, which a spoke threads;
+// it stands on a foot ring of twelve capsules.
 //
 // The expert follows the file's waypoints for each mug in turn (RLBench repeats them, moving
 // waypoint1 to the next mug and waypoint5 to the next spoke): above the mug (waypoint0), down
@@ -31,6 +32,14 @@
 //   are boxes and cylinders: the mug's round wall is twelve boxes, its handle three. MuJoCo 2.2
 //   has no concave meshes; a convex hull would fill the handle's hole.
 // - A mug weighs 0.3 kg (a ceramic mug's weight); the file gives 1.25 kg.
+// - A mug stands on a foot ring of twelve 4 mm capsules along the feet of its wall boxes (the
+//   walls and the thick bottom start 2 mm above the table), not on the boxes: standing flush on
+//   the table's box, a wall got MuJoCo 2.2's metre-deep box-box contact (tasks/README.md). 17 of
+//   120 resets tipped or flipped a waiting mug within 4 s (with the capsules 0.5 mm below the
+//   walls still 3: the landing pressed them 0.6 mm in; on the ring none). In test episode 10 a
+//   phantom contact 0.78 m deep tipped mug0 by 30 degrees while the reset let the mugs settle,
+//   just as the expert read its pose; the grasp closed 2.4 cm off, a finger on the handle's arm,
+//   and the handle jammed on the spoke's tip instead of threading on.
 // - The expert closes the fingers on the body 45 degrees off the handle's side (the file's
 //   waypoint1 has 30, where a finger's 2 cm wide tip comes down on the handle's arm) and 1 cm
 //   below the rim (the file's 2.3 cm: our fingertips would then sweep the spoke when the hand
@@ -57,13 +66,14 @@ namespace mjbench::tasks {
 namespace {
 
 using parts::Box;
+using parts::Capsule;
 using parts::Cylinder;
 
 constexpr int kMugs = 3;
 
 // The tree, in the task base's frame (heights above the table).
 const sim::Vec3 kTreeAt(0.02999, -0.149, 0.0);
-constexpr double kFootRadius = 0.0767, kFootBottom = -0.0018, kFootTop = 0.0168;
+constexpr double kTreeFootRadius = 0.0767, kTreeFootBottom = -0.0018, kTreeFootTop = 0.0168;
 constexpr double kTrunkRadius = 0.0161, kTrunkBottom = 0.0106, kTrunkTop = 0.3160;
 // Spoke k points at azimuth -170 - 90 k degrees (in the base's frame), tilted 20 degrees up; its
 // centre is 5.04 cm out from the trunk's axis, at 0.2099 m (spokes 0, 2) or 0.1489 m (1, 3).
@@ -89,6 +99,10 @@ constexpr double kUpperArm[2] = {0.016, 0.026}, kLowerArm[2] = {-0.024, -0.014};
 // The handle's hole: between the wall (y 0.017) and the post, between the arms: 2.1 x 3.0 cm.
 const sim::Vec3 kHoleCentre(0.0, (kBodyAxisY + kOuterRadius + kPostFromY) / 2, (kLowerArm[1] + kUpperArm[0]) / 2);
 constexpr double kMugMass = 0.3;
+// What a mug stands on (see the top comment): a foot ring of twelve capsules, one along the foot
+// of each wall box, reaching down to kBottom; the walls and the thick bottom start this much
+// higher, at the capsules' axes.
+constexpr double kFootRadius = 0.002;
 const sim::Rgba kMugColor = {0.92, 0.91, 0.87, 1.0};
 const sim::Rgba kWood = {0.55, 0.38, 0.22, 1.0};
 
@@ -223,9 +237,9 @@ class PlaceCups : public Task {
     tree.name = "place_cups_holder_base";
     tree.pos = kTreeAt;
     tree.geoms.push_back(Cylinder({.name = "place_cups_holder_foot",
-                                   .radius = kFootRadius,
-                                   .half_length = (kFootTop - kFootBottom) / 2,
-                                   .pos = {0, 0, (kFootTop + kFootBottom) / 2},
+                                   .radius = kTreeFootRadius,
+                                   .half_length = (kTreeFootTop - kTreeFootBottom) / 2,
+                                   .pos = {0, 0, (kTreeFootTop + kTreeFootBottom) / 2},
                                    .rgba = kWood}));
     tree.geoms.push_back(Cylinder({.name = "place_cups_holder_trunk",
                                    .radius = kTrunkRadius,
@@ -243,11 +257,12 @@ class PlaceCups : public Task {
     }
     base.children.push_back(tree);
 
-    // Each mug: a ring of wall boxes, a thick bottom and the handle (two arms and a post), all
-    // seen and touched.
+    // Each mug: a ring of wall boxes on a foot ring of capsules, a thick bottom and the handle
+    // (two arms and a post), all seen and touched.
     const double ring = kOuterRadius - kWall / 2;
     const double wall_half_width = (kOuterRadius)*std::tan(M_PI / kWallBoxes);
-    const double wall_half_height = (kRim - kBottom) / 2;
+    const double walls_from = kBottom + kFootRadius;
+    const double wall_half_height = (kRim - walls_from) / 2;
     for (int c = 0; c < kMugs; ++c) {
       sim::Body mug;
       mug.name = Mug(c);
@@ -258,15 +273,22 @@ class PlaceCups : public Task {
         mug.geoms.push_back(
             Box({.name = Mug(c) + "_wall" + std::to_string(k),
                  .half = {kWall / 2, wall_half_width, wall_half_height},
-                 .pos = {ring * std::cos(a), kBodyAxisY + ring * std::sin(a), kBottom + wall_half_height},
+                 .pos = {ring * std::cos(a), kBodyAxisY + ring * std::sin(a), walls_from + wall_half_height},
                  .quat = parts::Yaw(a),
                  .rgba = kMugColor,
-                 .mass = 0.6 * kMugMass / kWallBoxes}));
+                 .mass = 0.58 * kMugMass / kWallBoxes}));
+        mug.geoms.push_back(Capsule({.name = Mug(c) + "_foot" + std::to_string(k),
+                                     .radius = kFootRadius,
+                                     .half_length = wall_half_width - kFootRadius,
+                                     .pos = {ring * std::cos(a), kBodyAxisY + ring * std::sin(a), walls_from},
+                                     .quat = parts::Yaw(a) * parts::AxisAngle(sim::Vec3::UnitX(), M_PI / 2),
+                                     .rgba = kMugColor,
+                                     .mass = 0.02 * kMugMass / kWallBoxes}));
       }
-      const double floor_half = (kFloorTop - kBottom) / 2, floor_side = (kOuterRadius - kWall) * std::cos(M_PI / 4);
+      const double floor_half = (kFloorTop - walls_from) / 2, floor_side = (kOuterRadius - kWall) * std::cos(M_PI / 4);
       mug.geoms.push_back(Box({.name = Mug(c) + "_bottom",
                                .half = {floor_side, floor_side, floor_half},
-                               .pos = {0, kBodyAxisY, kBottom + floor_half},
+                               .pos = {0, kBodyAxisY, walls_from + floor_half},
                                .rgba = kMugColor,
                                .mass = 0.3 * kMugMass}));
       const double arm_half_y = (kArmToY - kArmFromY) / 2;
