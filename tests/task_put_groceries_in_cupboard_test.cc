@@ -13,7 +13,9 @@ constexpr int kCrackers = 0, kSoup = 3, kSpam = 5;
 
 TEST(PutGroceriesInCupboardTest, AnotherGroceryInTheCupboardIsNoSuccess) {
   TaskWorld world(MakeTask("put_groceries_in_cupboard"));
-  const uint64_t seed = EpisodeSeed("put_groceries_in_cupboard", Split::kTest, 0);
+  // Test episode 1: on episode 0 the soup's expert itself fails in the clang build (the arm jams
+  // on every keyframe; it succeeds with GCC), which is the expert's figure, not this test's.
+  const uint64_t seed = EpisodeSeed("put_groceries_in_cupboard", Split::kTest, 1);
   // The expert of the soup, with the spam asked for.
   world.Reset(kSoup, seed);
   Episode spam(world.task(), world.sim(), kSpam, seed);
