@@ -13,7 +13,8 @@
 // trunk 3.2 cm across reaching 0.316 m up, and four spokes (1.3 cm across, 9.5 cm long, tilted 20
 // degrees up) every 90 degrees, two at 0.21 m and two at 0.149 m, each carrying its sensor. The
 // three mugs are dropped into mug_boundary (0.476 x 0.314 m centred at (-0.025, 0.22)) with any
-// yaw and their centres at least 0.10 m apart (RLBench's SpawnBoundary). Mug c goes on spoke c.
+// yaw and their centres at least 0.10 m apart (RLBench's SpawnBoundary), none in the robot's base.
+// Mug c goes on spoke c.
 //
 // A mug is a thin-walled cup 6.6 cm across and 8.3 cm tall with a handle ring on one side, as the
 // file's 51-part collision compound has it: twelve 5 mm wall boxes around the body, a thick
@@ -40,6 +41,8 @@
 //   phantom contact 0.78 m deep tipped mug0 by 30 degrees while the reset let the mugs settle,
 //   just as the expert read its pose; the grasp closed 2.4 cm off, a finger on the handle's arm,
 //   and the handle jammed on the spoke's tip instead of threading on.
+// - A mug the variation leaves on the table may not stand in the robot's base either (RLBench's
+//   mug_boundary reaches it at some base poses; the base threw such a mug across the table).
 // - The expert closes the fingers on the body 45 degrees off the handle's side (the file's
 //   waypoint1 has 30, where a finger's 2 cm wide tip comes down on the handle's arm) and 1 cm
 //   below the rim (the file's 2.3 cm: our fingertips would then sweep the spoke when the hand
@@ -110,6 +113,9 @@ const sim::Rgba kWood = {0.55, 0.38, 0.22, 1.0};
 const Eigen::Vector2d kBoundaryCentre(-0.025, 0.22), kBoundaryHalf(0.47606 / 2, 0.31353 / 2);
 const Eigen::Vector2d kMugFootprint(kOuterRadius, 0.049);
 constexpr double kMugMinDistance = 0.10;
+// The least distance of a mug's centre from the robot's base axis: the base's plate and column
+// reach 0.11 m from it, a mug 0.05 m from its centre.
+constexpr double kClearOfRobot = 0.2;
 
 // The expert. The tool point over the body's axis, 1 cm below the rim (waypoint1 has 2.3 cm: our
 // fingertips, 1.3 cm below the tool point, would then sweep the spoke when the hand opens around
@@ -316,6 +322,11 @@ class PlaceCups : public Task {
       const sim::Vec3 p(at.position.x(), at.position.y(), -kBottom + parts::kRestGap);
       e.PlaceFree(Mug(c), e.ToWorld(p), e.ToWorld(parts::Yaw(at.yaw)));
       if (c <= e.variation()) parts::RequireReach(e, e.ToWorld(p));
+      // A mug the variation leaves on the table may still not stand in the robot's base, which
+      // would throw it across the table (mug_boundary reaches the base at some base poses).
+      sim::Vec3 from_robot = e.ToWorld(p) - e.scene().options().robot_base;
+      from_robot.z() = 0;
+      if (from_robot.norm() < kClearOfRobot) throw PlacementError("a mug stands in the robot's base");
     }
     for (int k = 0; k <= e.variation(); ++k) parts::RequireReach(e, e.ToWorld(kTreeAt + SpokeFrame(k).position));
   }
