@@ -83,3 +83,7 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# The Python module mjbench (python/, docs/python.md): optional, built when pybind11 and Python's
+# headers are found. After the tests, since it registers its pytest run with ctest.
+add_subdirectory(python)

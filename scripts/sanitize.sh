@@ -5,6 +5,8 @@
 # not built with ASan and its allocator trips it, and Flow2Act's tests are the long training ones.
 # So this is also the test run of the harness without Torch. The fuzz targets (fuzz/, libFuzzer)
 # are built in the same build (-DMJBENCH_FUZZ=ON); the rest of the build does not change for them.
+# The Python module is left out (-DMJBENCH_WITH_PYTHON=OFF): an ASan-built extension loads only in
+# an interpreter started with the ASan runtime preloaded; its tests run in build/.
 # Any sanitizer report fails the run.
 # Usage: scripts/sanitize.sh [ctest arguments...]   scripts/sanitize.sh --configure-only
 set -euo pipefail
@@ -15,7 +17,7 @@ flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recove
 # (16 minutes on 2 cores at RelWithDebInfo's defaults).
 cmake -S . -B build-asan -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DMJBENCH_WITH_TORCH=OFF -DMJBENCH_FUZZ=ON \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DMJBENCH_WITH_TORCH=OFF -DMJBENCH_WITH_PYTHON=OFF -DMJBENCH_FUZZ=ON \
   -DMJBENCH_WERROR="${MJBENCH_WERROR:-ON}" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_C_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > build-asan.log 2>&1 || { cat build-asan.log; exit 1; }
 [ "${1:-}" = "--configure-only" ] && exit 0

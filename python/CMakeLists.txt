@@ -1,0 +1,42 @@
+# The Python module `mjbench` (pybind11; docs/python.md): build/python/mjbench.cpython-*.so, on the
+# path with PYTHONPATH=build/python. Optional, as libtorch is: built when pybind11 and Python's
+# development headers are found (Debian: pybind11-dev python3-dev; scripts/setup.sh installs them),
+# or never with -DMJBENCH_WITH_PYTHON=OFF.
+#
+# The interpreter is Debian's /usr/bin/python3 where it exists: the one python3-numpy and
+# python3-pytest serve. A python3 found first on PATH (pyenv, a venv) may lack numpy, and a module
+# built for one interpreter does not import in another; -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the mjbench module is built for")
+endif()
+find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(mjbench_python_found OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(mjbench_python_found ON)
+endif()
+option(MJBENCH_WITH_PYTHON "Build the Python module mjbench (pybind11)" ${mjbench_python_found})
+if(NOT MJBENCH_WITH_PYTHON)
+  if(NOT mjbench_python_found)
+    message(STATUS "mjbench: Python module OFF: needs pybind11 and Python 3's headers (Debian: apt-get install "
+                   "pybind11-dev python3-dev), found Python3 '${Python3_FOUND}', pybind11 '${pybind11_FOUND}'")
+  else()
+    message(STATUS "mjbench: Python module OFF (MJBENCH_WITH_PYTHON)")
+  endif()
+  return()
+endif()
+if(NOT mjbench_python_found)
+  message(FATAL_ERROR "MJBENCH_WITH_PYTHON=ON needs pybind11 and Python 3's headers (Debian: apt-get install "
+                      "pybind11-dev python3-dev)")
+endif()
+message(STATUS "mjbench: Python module ON for ${Python3_EXECUTABLE} (${Python3_VERSION}): PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}")
+
+# NO_EXTRAS: no link-time optimisation (the libraries it links are not built for it) and no strip.
+pybind11_add_module(mjbench_python MODULE NO_EXTRAS module.cc)
+set_target_properties(mjbench_python PROPERTIES OUTPUT_NAME mjbench LIBRARY_OUTPUT_DIRECTORY
+                                                "${CMAKE_CURRENT_BINARY_DIR}" CXX_VISIBILITY_PRESET hidden)
+target_link_libraries(mjbench_python PRIVATE mjbench_tasks)
+target_include_directories(mjbench_python PRIVATE ${PROJECT_SOURCE_DIR})
+
