@@ -8,29 +8,32 @@ namespace mjbench::tasks {
 
 using TaskFactory = std::unique_ptr<Task> (*)();
 
-// One line per task: declares its factory and lists it.
-#define MJBENCH_TASKS(X)         \
-  X(reach_target)                \
-  X(close_jar)                   \
-  X(meat_off_grill)              \
-  X(stack_blocks)                \
-  X(open_drawer)                 \
-  X(push_buttons)                \
+// One line per task: declares its factory and lists it. Kept out of clang-format so that the
+// backslashes stay one space after each name: adding a task changes one line.
+// clang-format off
+#define MJBENCH_TASKS(X) \
+  X(reach_target) \
+  X(close_jar) \
+  X(meat_off_grill) \
+  X(stack_blocks) \
+  X(open_drawer) \
+  X(push_buttons) \
   X(slide_block_to_color_target) \
-  X(put_item_in_drawer)          \
-  X(turn_tap)                    \
-  X(reach_and_drag)              \
-  X(sweep_to_dustpan_of_size)    \
-  X(light_bulb_in)               \
-  X(put_money_in_safe)           \
+  X(put_item_in_drawer) \
+  X(turn_tap) \
+  X(reach_and_drag) \
+  X(sweep_to_dustpan_of_size) \
+  X(light_bulb_in) \
+  X(put_money_in_safe) \
   X(place_wine_at_rack_location) \
-  X(insert_onto_square_peg)      \
-  X(stack_cups)                  \
-  X(place_cups)                  \
+  X(insert_onto_square_peg) \
+  X(stack_cups) \
+  X(place_cups) \
   X(place_shape_in_shape_sorter) \
-  X(put_groceries_in_cupboard)   \
-  X(unplug_charger)              \
+  X(put_groceries_in_cupboard) \
+  X(unplug_charger) \
   /* end of the task list */
+// clang-format on
 
 #define MJBENCH_DECLARE(name) std::unique_ptr<Task> Make_##name();
 MJBENCH_TASKS(MJBENCH_DECLARE)
