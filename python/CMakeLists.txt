@@ -40,3 +40,17 @@ set_target_properties(mjbench_python PROPERTIES OUTPUT_NAME mjbench LIBRARY_OUTP
 target_link_libraries(mjbench_python PRIVATE mjbench_tasks)
 target_include_directories(mjbench_python PRIVATE ${PROJECT_SOURCE_DIR})
 
+# The pytest suite (python/tests/), one ctest entry; it needs numpy and pytest in that interpreter.
+if(BUILD_TESTING)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy, pytest" RESULT_VARIABLE mjbench_pytest_missing
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(mjbench_pytest_missing)
+    message(WARNING "mjbench: the Python tests are not registered: ${Python3_EXECUTABLE} cannot import numpy and "
+                    "pytest (Debian: apt-get install python3-numpy python3-pytest)")
+  else()
+    # -p no:cacheprovider and no bytecode: the run writes nothing into the source tree.
+    add_test(NAME python_mjbench COMMAND ${Python3_EXECUTABLE} -B -m pytest -q -p no:cacheprovider
+                                         ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    set_tests_properties(python_mjbench PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" TIMEOUT 600)
+  endif()
+endif()
