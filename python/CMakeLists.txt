@@ -51,6 +51,8 @@ if(BUILD_TESTING)
     # -p no:cacheprovider and no bytecode: the run writes nothing into the source tree.
     add_test(NAME python_mjbench COMMAND ${Python3_EXECUTABLE} -B -m pytest -q -p no:cacheprovider
                                          ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-    set_tests_properties(python_mjbench PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" TIMEOUT 600)
+    # MJBENCH_CLI: one test compares the module's episodes with `mjbench eval`'s records.
+    set_tests_properties(python_mjbench PROPERTIES ENVIRONMENT
+                         "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};MJBENCH_CLI=$<TARGET_FILE:mjbench>" TIMEOUT 600)
   endif()
 endif()

@@ -1,5 +1,9 @@
 # The module's observations, resets and steps on close_jar, against what RLBench's API promises.
+import json
 import math
+import os
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -169,3 +173,25 @@ def test_small_camera_set_and_non_square_images():
         task.reset()
     with pytest.raises(RuntimeError, match="shut down"):
         env.get_task("reach_target")
+
+
+def test_episode_k_is_the_one_mjbench_eval_runs(close_jar, tmp_path):
+    """The oracle through `mjbench eval` and the expert's keyframes through the module: the same
+    seeds, variations, instructions, steps and outcomes."""
+    cli = os.environ.get("MJBENCH_CLI") or str(Path(mjbench.__file__).resolve().parent.parent / "cli" / "mjbench")
+    subprocess.run([cli, "eval", "--task", "close_jar", "--policy", "oracle", "--episodes", "3", "--out",
+                    str(tmp_path)], check=True, capture_output=True)
+    records = [json.loads(line) for line in (tmp_path / "records-0of1.jsonl").read_text().splitlines()]
+    assert [r["episode"] for r in records] == [0, 1, 2]
+    close_jar.set_variation(-1)
+    for r in records:
+        descriptions, obs = close_jar.reset(episode=r["episode"])
+        assert close_jar.episode_seed() == r["seed"]
+        assert obs.misc["variation_index"] == r["variation"] and descriptions[0] == r["instruction"]
+        steps, terminate = 0, False
+        for action in close_jar.expert_keyframes():
+            _, _, terminate = close_jar.step(action)
+            steps += 1
+            if terminate:
+                break
+        assert (steps, terminate) == (r["steps"], r["success"])
