@@ -14,6 +14,18 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
+// A configuration within the tolerance is refined towards the target itself, to within 10 um and
+// 0.01 degrees, for at most this many more iterations (it converges in two or three). Without it a
+// solve from a configuration already within the tolerance stopped at once: a straight tool path
+// (LinearToolPath: RLBench's 50 steps) whose steps are shorter than the 1 mm tolerance left the arm
+// where it was until the error passed the tolerance, then stopped anywhere inside it, so the path
+// wandered up to 1 mm off its line and ended up to 1 mm short of its target; with 0.25 mm of
+// clearance (plug_charger_in_power_supply's prongs) that missed the holes. The refinement never
+// takes the result outside the tolerance.
+constexpr double kRefinedPosition = 1e-5;
+constexpr double kRefinedOrientationDeg = 0.01;
+constexpr int kRefineIterations = 10;
+
 // Rotation taking `from` to `to`, as a world-frame rotation vector (axis * angle).
 Eigen::Vector3d RotationError(const sim::Quat& to, const sim::Quat& from) {
   Eigen::Quaterniond dq = to * from.conjugate();
@@ -85,11 +97,24 @@ bool IkSolver::SolveFrom(const sim::Pose& target, Eigen::VectorXd& q, const IkOp
   q = q.cwiseMax(lower_).cwiseMin(upper_);
   double best = 1e300;
   int best_at = 0;
+  Eigen::VectorXd within;  // the configuration nearest the target of those within the tolerance
+  double within_error = 1e300;
+  int refining = 0;
   for (int it = 0; it <= options.max_iterations; ++it) {
     const sim::Pose pose = ToolPose(q);
     const Eigen::Vector3d ep = target.position - pose.position;
     const Eigen::Vector3d er = RotationError(target.orientation, pose.orientation);
-    if (ep.norm() <= options.position_tolerance && er.norm() <= orientation_tolerance) return true;
+    if (ep.norm() <= options.position_tolerance && er.norm() <= orientation_tolerance) {
+      const double refined = std::max(ep.norm() / kRefinedPosition, er.norm() * kRadToDeg / kRefinedOrientationDeg);
+      if (refined < within_error) {
+        within = q;
+        within_error = refined;
+      }
+      if (refined <= 1.0 || refining == kRefineIterations) break;
+      ++refining;
+    } else if (refining > 0) {
+      break;  // a refining step left the tolerance (a joint limit): keep the best within it
+    }
     if (it == options.max_iterations) break;
     // Give up on a seed that stopped improving (stuck on a limit or a singularity).
     const double error = ep.norm() / options.position_tolerance + er.norm() / orientation_tolerance;
@@ -118,7 +143,9 @@ bool IkSolver::SolveFrom(const sim::Pose& target, Eigen::VectorXd& q, const IkOp
     if (norm > options.max_step) dq *= options.max_step / norm;
     q = (q + dq).cwiseMax(lower_).cwiseMin(upper_);
   }
-  return false;
+  if (within.size() == 0) return false;
+  q = within;
+  return true;
 }
 
 IkResult IkSolver::Solve(const sim::Pose& target, const Eigen::VectorXd& current, const IkOptions& options,

@@ -117,6 +117,36 @@ TEST(PlannerTest, ReachesRandomPosesInMujoco) {
   }
 }
 
+// (a') A straight tool path follows its line and ends on its target even when its steps are
+// shorter than the IK tolerance (RLBench's 50 steps over 3 cm: 0.6 mm each, the tolerance 1 mm):
+// each step is solved, not left where the previous one ended.
+TEST(PlannerTest, StraightPathOfShortStepsStaysOnItsLine) {
+  auto scene = BuildScene({});
+  IkSolver ik(*scene);
+  const IkOptions options;
+  const sim::Pose start{Vec3(0.4, 0.05, sim::TableGeometry::kTopZ + 0.2), kDown};
+  IkResult at_start = ik.Solve(start, Eigen::VectorXd::Zero(ik.dof()), options, 3);
+  ASSERT_TRUE(at_start.converged);
+  const sim::Pose target{start.position + Vec3(0.03, 0.0, 0.0), kDown};
+  const std::vector<Eigen::VectorXd> path = LinearToolPath(ik, at_start.q, target, 50, options);
+  ASSERT_EQ(path.size(), 51u);
+  const Vec3 from = ik.ToolPose(path.front()).position;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const sim::Pose p = ik.ToolPose(path[i]);
+    const Vec3 on_line = from + (static_cast<double>(i) / 50.0) * (target.position - from);
+    EXPECT_LT((p.position - on_line).norm(), 5e-5) << "step " << i;
+  }
+  double position = 0.0, orientation_deg = 0.0;
+  IkSolver::PoseError(target, ik.ToolPose(path.back()), &position, &orientation_deg);
+  EXPECT_LT(position, 2e-5);
+  EXPECT_LT(orientation_deg, 0.02);
+  // A solve from a configuration already within the tolerance still goes to the target.
+  Eigen::VectorXd q = path[path.size() - 2];
+  ASSERT_TRUE(ik.SolveFrom(target, q, options));
+  IkSolver::PoseError(target, ik.ToolPose(q), &position, &orientation_deg);
+  EXPECT_LT(position, 2e-5);
+}
+
 // A wall between two tool poses on either side of it.
 struct WallWorld {
   const Vec3 start = Vec3(0.35, -0.25, sim::TableGeometry::kTopZ + 0.15);
