@@ -5,12 +5,17 @@
 #include "cli/commands.h"
 #include "policy/registry.h"
 #include "sim/scene.h"
+#ifdef MJBENCH_WITH_PYTHON
+#include "python/python_policy.h"
+#endif
 
 namespace mjbench::cli {
 
 void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& checkpoint_help,
                          const std::string& out_help) {
-  cmd->add_option("--policy", args.policy, "Policy: " + Join(policy::PolicyNames()))->required();
+  cmd->add_option("--policy", args.policy,
+                  "Policy: " + Join(policy::PolicyNames()) + ", or python:FILE.py:Class (docs/python.md)")
+      ->required();
   cmd->add_option("--policy-opt", args.policy_opts, "Policy option KEY=VALUE (repeatable)");
   cmd->add_option("--nfe", args.nfe, "Network evaluations per action (flow2act, flowmatch; same as --policy-opt nfe=K)")
       ->check(IntegerAtLeast(1));
@@ -35,6 +40,16 @@ void AddPolicyRunOptions(CLI::App* cmd, PolicyRunArgs& args, const std::string& 
 }
 
 void FillRunnerOptions(const PolicyRunArgs& args, benchmark::RunnerOptions& runner) {
+  // A Python policy is registered under its own name before the workers fork; each makes it there.
+  if (args.policy.rfind("python:", 0) == 0) {
+#ifdef MJBENCH_WITH_PYTHON
+    python::RegisterPythonPolicy(args.policy);
+#else
+    throw std::invalid_argument("--policy " + args.policy +
+                                ": this mjbench was built without Python (it needs pybind11-dev and python3-dev; "
+                                "docs/python.md)");
+#endif
+  }
   runner.method = args.method;
   runner.policy = args.policy;
   runner.policy_options = policy::ParsePolicyOptions(args.policy_opts).values();

@@ -9,7 +9,7 @@
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the mjbench module is built for")
 endif()
-find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+find_package(Python3 QUIET COMPONENTS Interpreter Development.Module OPTIONAL_COMPONENTS Development.Embed)
 if(Python3_FOUND)
   find_package(pybind11 CONFIG QUIET)
 endif()
@@ -34,11 +34,24 @@ endif()
 message(STATUS "mjbench: Python module ON for ${Python3_EXECUTABLE} (${Python3_VERSION}): PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}")
 
 # NO_EXTRAS: no link-time optimisation (the libraries it links are not built for it) and no strip.
-pybind11_add_module(mjbench_python MODULE NO_EXTRAS module.cc)
+pybind11_add_module(mjbench_python MODULE NO_EXTRAS module.cc observation_fields.cc)
 set_target_properties(mjbench_python PROPERTIES OUTPUT_NAME mjbench LIBRARY_OUTPUT_DIRECTORY
                                                 "${CMAKE_CURRENT_BINARY_DIR}" CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(mjbench_python PRIVATE mjbench_tasks)
 target_include_directories(mjbench_python PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Python policies in `mjbench eval|sweep --policy python:FILE.py:Class` (python_policy.h): the CLI
+# embeds the interpreter (libpython, Python3::Python) and registers such a policy by that name.
+if(TARGET Python3::Python)
+  add_library(mjbench_python_policy STATIC python_policy.cc observation_fields.cc)
+  set_target_properties(mjbench_python_policy PROPERTIES CXX_VISIBILITY_PRESET hidden)
+  target_include_directories(mjbench_python_policy PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(mjbench_python_policy PUBLIC mjbench_policy PRIVATE pybind11::embed Python3::Python)
+  target_link_libraries(mjbench PRIVATE mjbench_python_policy)
+  target_compile_definitions(mjbench PRIVATE MJBENCH_WITH_PYTHON=1)
+else()
+  message(STATUS "mjbench: no Python policies in mjbench eval/sweep: libpython (Python3 Development.Embed) not found")
+endif()
 
 # The pytest suite (python/tests/), one ctest entry; it needs numpy and pytest in that interpreter.
 if(BUILD_TESTING)

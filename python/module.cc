@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "planner/action.h"
+#include "python/observation_fields.h"
 #include "sim/mujoco_guard.h"
 #include "sim/observation.h"
 #include "sim/random.h"
@@ -213,39 +214,6 @@ class TaskSession {
 
 // --- C++ -> numpy ---------------------------------------------------------------------------------
 
-template <class T>
-py::array_t<T> ToArray(const std::vector<T>& values, const std::vector<py::ssize_t>& shape) {
-  py::array_t<T> a(shape);
-  if (static_cast<size_t>(a.size()) != values.size()) {
-    throw std::logic_error("image of " + std::to_string(values.size()) + " values for an array of " +
-                           std::to_string(a.size()));
-  }
-  std::memcpy(a.mutable_data(), values.data(), values.size() * sizeof(T));
-  return a;
-}
-
-template <class Derived>
-py::array_t<double> MatrixToArray(const Eigen::MatrixBase<Derived>& m) {
-  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
-  auto w = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) w(i, j) = m(i, j);
-  }
-  return a;
-}
-
-py::array_t<double> VectorToArray(const Eigen::VectorXd& v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::memcpy(a.mutable_data(), v.data(), static_cast<size_t>(v.size()) * sizeof(double));
-  return a;
-}
-
-py::array_t<double> PoseArray(const sim::LowDimState& s) {
-  const sim::Quat& q = s.gripper_orientation;
-  return ToArray<double>(
-      {s.gripper_position.x(), s.gripper_position.y(), s.gripper_position.z(), q.x(), q.y(), q.z(), q.w()}, {7});
-}
-
 py::array_t<double> KeyframesArray(const std::vector<planner::KeyframeAction>& keyframes) {
   std::vector<double> values;
   for (const planner::KeyframeAction& k : keyframes) {
@@ -261,50 +229,13 @@ struct DemoObject {
   py::list observations;
 };
 
-// RLBench's Observation (rlbench/backend/observation.py): per camera CAM_rgb [H, W, 3] uint8,
-// CAM_depth [H, W] float32 metres, CAM_point_cloud [H, W, 3] float32 world frame, CAM_mask [H, W]
-// int32 body ids, None where the camera or that image is not configured; the robot's state; misc
-// with each configured camera's CAM_camera_intrinsics/extrinsics/near/far.
+// An mjbench.Observation with ObservationFields as its attributes.
 py::object ToPython(const Snapshot& s, const EnvironmentConfig& config) {
   py::object obs = py::cast(ObservationObject{});
-  const sim::Observation& o = s.observation;
-  py::dict misc;
-  for (const std::string& name : sim::AllCameraNames()) {
-    py::object rgb = py::none(), depth = py::none(), points = py::none(), mask = py::none();
-    for (const sim::CameraFrame& f : o.cameras) {
-      if (f.camera.name != name) continue;
-      const py::ssize_t h = f.camera.height, w = f.camera.width;
-      if (config.rgb) rgb = ToArray(f.rgb, {h, w, 3});
-      if (config.depth) depth = ToArray(f.depth, {h, w});
-      if (config.point_cloud) points = ToArray(f.points, {h, w, 3});
-      if (config.mask) mask = ToArray(f.mask, {h, w});
-      misc[py::str(name + "_camera_intrinsics")] = MatrixToArray(f.camera.Intrinsics());
-      misc[py::str(name + "_camera_extrinsics")] = MatrixToArray(f.camera.extrinsics);
-      misc[py::str(name + "_camera_near")] = f.camera.near;
-      misc[py::str(name + "_camera_far")] = f.camera.far;
-    }
-    obs.attr((name + "_rgb").c_str()) = rgb;
-    obs.attr((name + "_depth").c_str()) = depth;
-    obs.attr((name + "_point_cloud").c_str()) = points;
-    obs.attr((name + "_mask").c_str()) = mask;
+  const ImageKinds kinds{config.rgb, config.depth, config.point_cloud, config.mask};
+  for (const auto& [name, value] : ObservationFields(s.observation, kinds, s.variation, s.ignore_collisions)) {
+    py::setattr(obs, name, value);
   }
-  misc["variation_index"] = s.variation;
-  const sim::LowDimState& l = o.low_dim;
-  obs.attr("joint_positions") = VectorToArray(l.joint_positions);
-  obs.attr("joint_velocities") = VectorToArray(l.joint_velocities);
-  obs.attr("joint_forces") = py::none();
-  obs.attr("gripper_open") = l.gripper_open ? 1.0 : 0.0;
-  obs.attr("gripper_pose") = PoseArray(l);
-  Eigen::Matrix4d gripper = Eigen::Matrix4d::Identity();
-  gripper.topLeftCorner<3, 3>() = l.gripper_orientation.toRotationMatrix();
-  gripper.topRightCorner<3, 1>() = l.gripper_position;
-  obs.attr("gripper_matrix") = MatrixToArray(gripper);
-  obs.attr("gripper_joint_positions") = ToArray<double>({l.finger_positions[0], l.finger_positions[1]}, {2});
-  obs.attr("gripper_touch_forces") = py::none();
-  obs.attr("task_low_dim_state") = py::none();
-  obs.attr("ignore_collisions") = s.ignore_collisions;
-  obs.attr("time") = o.time;
-  obs.attr("misc") = misc;
   return obs;
 }
 
@@ -363,31 +294,11 @@ uint64_t ToSeed(const py::handle& value, const std::string& what) {
   return i.cast<uint64_t>();
 }
 
-// The 9-value action from any array-like of numbers; InvalidActionError naming what is wrong.
+// The 9-value action from any array-like of numbers, checked (planner::InvalidActionError, which
+// the module raises as mjbench.InvalidActionError, names what is wrong).
 planner::KeyframeAction ToAction(const py::handle& value) {
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
-  try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
-  } catch (const py::error_already_set&) {
-  }
-  if (!a) {
-    PyErr_Clear();
-    Raise(invalid_action_error, "action " + std::string(py::repr(value)) +
-                                    " is not an array of numbers; expected 9 values [x, y, z, qx, qy, qz, qw, "
-                                    "gripper_open, ignore_collisions]");
-  }
-  if (a.ndim() != 1 || a.shape(0) != planner::KeyframeAction::kVectorSize) {
-    std::string shape = "(";
-    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
-    shape += a.ndim() == 1 ? ",)" : ")";
-    Raise(invalid_action_error,
-          "action has shape " + shape + "; expected (9,): [x, y, z, qx, qy, qz, qw, gripper_open, ignore_collisions]");
-  }
-  try {
-    return planner::KeyframeAction::FromVector(std::span<const double>(a.data(), static_cast<size_t>(a.size())));
-  } catch (const planner::InvalidActionError& e) {
-    Raise(invalid_action_error, e.what());
-  }
+  const auto v = ActionValues(value);
+  return planner::KeyframeAction::FromVector(v);
 }
 
 std::vector<std::string> ToStrings(const py::handle& value, const std::string& what) {
@@ -694,6 +605,8 @@ PYBIND11_MODULE(mjbench, m) {
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const planner::InvalidActionError& e) {
+      PyErr_SetString(invalid_action.ptr(), e.what());
     } catch (const tasks::PlacementError& e) {
       PyErr_SetString(placement.ptr(), e.what());
     } catch (const sim::SimulationError& e) {
