@@ -79,6 +79,31 @@ def test_nan_and_malformed_actions_are_recorded(tmp_path):
     assert "shape (3,); expected (9,)" in records[0]["failure_detail"]
 
 
+def test_a_crash_and_an_overrun_fail_their_episode_only(tmp_path):
+    policy_file = tmp_path / "bad.py"
+    policy_file.write_text(textwrap.dedent("""
+        import os, time
+        class Bad:
+            def reset(self, description):
+                self.episode = description["episode_index"]
+            def act(self, obs):
+                if self.episode == 0:
+                    os.abort()
+                if self.episode == 1:
+                    time.sleep(3)
+                return list(obs.gripper_pose) + [1.0, 0.0]
+    """))
+    out = tmp_path / "out"
+    subprocess.run([cli(), "eval", "--task", "reach_target", "--episodes", "2", "--episode-length", "1",
+                    "--act-timeout", "1", "--policy", f"python:{policy_file}:Bad", "--out", str(out)],
+                   check=True, capture_output=True, text=True)
+    records = {}
+    for line in (out / "records-0of1.jsonl").read_text().splitlines():
+        r = json.loads(line)
+        records[r["episode"]] = r["failure"]
+    assert records == {0: "worker_crashed", 1: "policy_timeout"}
+
+
 def test_a_sweep_with_two_workers(tmp_path):
     protocol = tmp_path / "protocol.json"
     protocol.write_text(json.dumps({
