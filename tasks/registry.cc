@@ -32,6 +32,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(place_shape_in_shape_sorter) \
   X(put_groceries_in_cupboard) \
   X(unplug_charger) \
+  X(put_umbrella_in_umbrella_stand) \
   /* end of the task list */
 // clang-format on
 
