@@ -33,6 +33,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(put_groceries_in_cupboard) \
   X(unplug_charger) \
   X(put_umbrella_in_umbrella_stand) \
+  X(setup_checkers) \
   /* end of the task list */
 // clang-format on
 
