@@ -34,6 +34,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(unplug_charger) \
   X(put_umbrella_in_umbrella_stand) \
   X(setup_checkers) \
+  X(insert_usb_in_computer) \
   /* end of the task list */
 // clang-format on
 
