@@ -35,6 +35,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(put_umbrella_in_umbrella_stand) \
   X(setup_checkers) \
   X(insert_usb_in_computer) \
+  X(screw_nail) \
   /* end of the task list */
 // clang-format on
 
