@@ -4,7 +4,46 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <mujoco/mujoco.h>
+
+#include "sim/mujoco_guard.h"
+
 namespace mjbench::planner {
+namespace {
+
+// The arm's servos (sim::Simulation::Step) compensate gravity and Coriolis forces and feed the
+// target velocity forward, but not the inertia's share of the torque, M(q) qdd: while the arm
+// speeds up or slows down, each joint lags its target by (M qdd)_i / kp_i, a few milliradians at
+// the trajectories' 4 rad/s^2, which put the tool up to 1.5 mm off its straight line across the
+// path at the start and end of every move (plug_charger_in_power_supply's prongs, 0.25 mm of
+// clearance, struck the holes' mouths). The servo's target is moved by that lag, which gives the
+// servo exactly the missing torque (a position servo's force is kp (target - q)). qdd is the
+// trajectory's, by a central difference of its velocity (exact within its constant-acceleration
+// phases); M is the joint-space inertia of the last physics step.
+Eigen::VectorXd InertialLead(const sim::Simulation& sim, const JointTrajectory& trajectory, double t, double h) {
+  const mjModel* m = sim.model();
+  const mjData* d = sim.data();
+  const sim::RobotIndex& r = sim.scene().robot();
+  Eigen::VectorXd q, before, after;
+  trajectory.Sample(std::max(0.0, t - h), &q, &before);
+  trajectory.Sample(std::min(trajectory.duration(), t + h), &q, &after);
+  const double span = std::min(trajectory.duration(), t + h) - std::max(0.0, t - h);
+  std::vector<mjtNum> qdd(m->nv, 0.0), torque(m->nv, 0.0);
+  if (span > 0) {
+    for (size_t i = 0; i < r.arm_dof.size(); ++i) {
+      qdd[r.arm_dof[i]] = (after[static_cast<Eigen::Index>(i)] - before[static_cast<Eigen::Index>(i)]) / span;
+    }
+  }
+  sim::RunGuarded([&] { mj_mulM(m, d, torque.data(), qdd.data()); });
+  Eigen::VectorXd lead(static_cast<Eigen::Index>(r.arm_dof.size()));
+  for (size_t i = 0; i < r.arm_dof.size(); ++i) {
+    const double kp = m->actuator_gainprm[mjNGAIN * r.arm_actuators[i]];
+    lead[static_cast<Eigen::Index>(i)] = kp > 0 ? torque[r.arm_dof[i]] / kp : 0.0;
+  }
+  return lead;
+}
+
+}  // namespace
 
 JointTrajectory JointTrajectory::FromPath(const std::vector<Eigen::VectorXd>& path, const Eigen::VectorXd& max_velocity,
                                           double max_acceleration, double corner_jump) {
@@ -128,7 +167,7 @@ TrackingResult TrackTrajectory(sim::Simulation& sim, const JointTrajectory& traj
   const int steps = static_cast<int>(std::ceil(trajectory.duration() / dt - 1e-9));
   for (int k = 1; k <= steps; ++k) {
     trajectory.Sample(k * dt, &q, &qd);
-    sim.SetArmTarget(q, qd);
+    sim.SetArmTarget(q + InertialLead(sim, trajectory, k * dt, 0.5 * dt), qd);
     sim.Step(1);
     if (tick()) {
       sim.SetArmTarget(q);

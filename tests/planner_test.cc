@@ -147,6 +147,32 @@ TEST(PlannerTest, StraightPathOfShortStepsStaysOnItsLine) {
   EXPECT_LT(position, 2e-5);
 }
 
+// (a'') Executed, a straight move stays on its line while the arm speeds up and slows down: the
+// servos get the inertia's share of the torque through their targets (planner/trajectory.cc).
+// Without it this move strayed 0.28 mm across its line (up to 1.5 mm in other moves) and ended
+// 1.6 mm short, where the arm counted as settled; with it 0.01 mm and 0.05 mm.
+TEST(PlannerTest, ExecutedStraightMoveStaysOnItsLine) {
+  auto scene = BuildScene({});
+  sim::Simulation sim(*scene);
+  ActionExecutor executor(*scene);
+  IkSolver& ik = executor.ik();
+  const Vec3 from(0.35, -0.1, sim::TableGeometry::kTopZ + 0.2), to = from + Vec3(0.0, 0.2, 0.0);
+  const IkResult start = ik.Solve({from, kDown}, sim.ArmPositions(), IkOptions(), 5);
+  ASSERT_TRUE(start.converged);
+  sim.SetArmPositions(start.q);
+  double farthest = 0.0;
+  const ActionResult r = executor.Execute(sim, Action(to, kDown, true, true), [&](const sim::Simulation& s) {
+    const Vec3 p = s.ToolPose().position - from;
+    const Vec3 along = (to - from).normalized();
+    farthest = std::max(farthest, (p - p.dot(along) * along).norm());
+    return false;
+  });
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(r.straight_path);
+  EXPECT_LT(farthest, 1e-4);
+  EXPECT_LT(r.position_error, 2e-4);
+}
+
 // A wall between two tool poses on either side of it.
 struct WallWorld {
   const Vec3 start = Vec3(0.35, -0.25, sim::TableGeometry::kTopZ + 0.15);
