@@ -328,7 +328,14 @@ TEST(DemoTest, KeyframeDiscoveryRecoversTheExpertKeyframes) {
           break;
         }
       }
-      windows.push_back({arm_stop - 4, end});  // the last 200 ms of the approach are already slow
+      // When the next keyframe begins by moving the gripper where this one stopped, the heuristic
+      // marks the tick the gripper's state flips, one after the arm came to rest, at the same pose
+      // (its test for a stop wants the gripper state unchanged on both sides): with servos that
+      // arrive on time, the arm is still only from the action's last tick.
+      const bool gripper_flips_next = end + 1 < static_cast<int>(demo.dense.size()) &&
+                                      demo.dense[end + 1].gripper_open != demo.dense[end].gripper_open;
+      // The last 200 ms of the approach are already slow.
+      windows.push_back({arm_stop - 4, gripper_flips_next ? end + 1 : end});
       start = end;
     }
     for (const auto& [lo, hi] : windows) {
