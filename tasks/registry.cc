@@ -36,6 +36,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(setup_checkers) \
   X(insert_usb_in_computer) \
   X(screw_nail) \
+  X(plug_charger_in_power_supply) \
   /* end of the task list */
 // clang-format on
 
