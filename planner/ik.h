@@ -23,7 +23,9 @@ struct IkOptions {
   double orientation_tolerance_deg = 1.0;
   int max_iterations = 100;   // per seed
   int stall_iterations = 15;  // a seed is dropped after this many without progress
-  int restarts = 40;          // random seeds tried after the current configuration
+  // Random seeds tried after the current configuration; while none has converged, the search goes
+  // on to four times as many (a pose reachable only near a joint limit).
+  int restarts = 40;
   // When the solve from the current configuration fails, restarts go on until this many distinct
   // solutions were found (or the restarts run out) and the nearest is returned.
   int wanted_solutions = 3;
@@ -64,7 +66,9 @@ class IkSolver {
   IkResult Solve(const sim::Pose& target, const Eigen::VectorXd& current, const IkOptions& options, uint64_t seed,
                  const ConfigurationFilter& accept = {});
 
-  // One local solve from q (updated in place). True when within tolerance.
+  // One local solve from q (updated in place). True when within tolerance; a configuration within
+  // it is then refined towards the target itself, to 10 um and 0.01 degrees where it gets there
+  // (straight tool paths rely on this: their steps are shorter than the tolerance).
   bool SolveFrom(const sim::Pose& target, Eigen::VectorXd& q, const IkOptions& options);
 
   // Position (m) and orientation (deg) error of a pose relative to a target.
