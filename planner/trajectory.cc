@@ -20,28 +20,45 @@ namespace {
 // servo exactly the missing torque (a position servo's force is kp (target - q)). qdd is the
 // trajectory's, by a central difference of its velocity (exact within its constant-acceleration
 // phases); M is the joint-space inertia of the last physics step.
-Eigen::VectorXd InertialLead(const sim::Simulation& sim, const JointTrajectory& trajectory, double t, double h) {
-  const mjModel* m = sim.model();
-  const mjData* d = sim.data();
-  const sim::RobotIndex& r = sim.scene().robot();
-  Eigen::VectorXd q, before, after;
-  trajectory.Sample(std::max(0.0, t - h), &q, &before);
-  trajectory.Sample(std::min(trajectory.duration(), t + h), &q, &after);
-  const double span = std::min(trajectory.duration(), t + h) - std::max(0.0, t - h);
-  std::vector<mjtNum> qdd(m->nv, 0.0), torque(m->nv, 0.0);
-  if (span > 0) {
-    for (size_t i = 0; i < r.arm_dof.size(); ++i) {
-      qdd[r.arm_dof[i]] = (after[static_cast<Eigen::Index>(i)] - before[static_cast<Eigen::Index>(i)]) / span;
+// One per tracked trajectory: the buffers and the servos' gains are set up once, not at every
+// physics step.
+class InertialLead {
+ public:
+  InertialLead(const sim::Simulation& sim, const JointTrajectory& trajectory)
+      : sim_(sim), trajectory_(trajectory), arm_dof_(sim.scene().robot().arm_dof) {
+    const mjModel* m = sim.model();
+    qdd_.assign(m->nv, 0.0);
+    torque_.assign(m->nv, 0.0);
+    lead_.setZero(static_cast<Eigen::Index>(arm_dof_.size()));
+    for (const int a : sim.scene().robot().arm_actuators) kp_.push_back(m->actuator_gainprm[mjNGAIN * a]);
+  }
+
+  // The servos' target offsets at time t, qdd from the trajectory's velocity at t -+ h.
+  const Eigen::VectorXd& At(double t, double h) {
+    trajectory_.Sample(std::max(0.0, t - h), &q_, &before_);
+    trajectory_.Sample(std::min(trajectory_.duration(), t + h), &q_, &after_);
+    const double span = std::min(trajectory_.duration(), t + h) - std::max(0.0, t - h);
+    for (size_t i = 0; i < arm_dof_.size(); ++i) {
+      const Eigen::Index j = static_cast<Eigen::Index>(i);
+      qdd_[arm_dof_[i]] = span > 0 ? (after_[j] - before_[j]) / span : 0.0;
     }
+    const mjModel* m = sim_.model();
+    const mjData* d = sim_.data();
+    sim::RunGuarded([&] { mj_mulM(m, d, torque_.data(), qdd_.data()); });
+    for (size_t i = 0; i < arm_dof_.size(); ++i) {
+      lead_[static_cast<Eigen::Index>(i)] = kp_[i] > 0 ? torque_[arm_dof_[i]] / kp_[i] : 0.0;
+    }
+    return lead_;
   }
-  sim::RunGuarded([&] { mj_mulM(m, d, torque.data(), qdd.data()); });
-  Eigen::VectorXd lead(static_cast<Eigen::Index>(r.arm_dof.size()));
-  for (size_t i = 0; i < r.arm_dof.size(); ++i) {
-    const double kp = m->actuator_gainprm[mjNGAIN * r.arm_actuators[i]];
-    lead[static_cast<Eigen::Index>(i)] = kp > 0 ? torque[r.arm_dof[i]] / kp : 0.0;
-  }
-  return lead;
-}
+
+ private:
+  const sim::Simulation& sim_;
+  const JointTrajectory& trajectory_;
+  const std::vector<int>& arm_dof_;
+  std::vector<double> kp_;
+  std::vector<mjtNum> qdd_, torque_;
+  Eigen::VectorXd q_, before_, after_, lead_;
+};
 
 }  // namespace
 
@@ -165,9 +182,10 @@ TrackingResult TrackTrajectory(sim::Simulation& sim, const JointTrajectory& traj
   };
   // Follow the trajectory: the target of each step is the trajectory at the step's end.
   const int steps = static_cast<int>(std::ceil(trajectory.duration() / dt - 1e-9));
+  InertialLead lead(sim, trajectory);
   for (int k = 1; k <= steps; ++k) {
     trajectory.Sample(k * dt, &q, &qd);
-    sim.SetArmTarget(q + InertialLead(sim, trajectory, k * dt, 0.5 * dt), qd);
+    sim.SetArmTarget(q + lead.At(k * dt, 0.5 * dt), qd);
     sim.Step(1);
     if (tick()) {
       sim.SetArmTarget(q);
