@@ -26,7 +26,7 @@ class ProtocolError : public std::runtime_error {
 // One evaluation condition: every task is evaluated under each setting of its protocol.
 struct Setting {
   std::string name;                        // "" for protocols without settings
-  std::vector<std::string> perturbations;  // canonical COLOSSEUM factor names (recorded, not applied yet)
+  std::vector<std::string> perturbations;  // canonical COLOSSEUM factor names, applied and recorded
   int variation = -1;                      // -1: drawn per episode from its seed (all variations)
 };
 
