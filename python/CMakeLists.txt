@@ -68,4 +68,22 @@ if(BUILD_TESTING)
     set_tests_properties(python_mjbench PROPERTIES ENVIRONMENT
                          "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};MJBENCH_CLI=$<TARGET_FILE:mjbench>" TIMEOUT 600)
   endif()
+  # The behaviour-cloning example (examples/behaviour_cloning/): demos -> train -> sweep at toy
+  # scale through the CLI's Python policies, with Debian's python3-torch.
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import torch, h5py, numpy, pytest"
+                  RESULT_VARIABLE mjbench_bc_missing OUTPUT_QUIET ERROR_QUIET)
+  if(mjbench_bc_missing)
+    message(WARNING "mjbench: the behaviour-cloning example's test (python_behaviour_cloning) is not registered: "
+                    "${Python3_EXECUTABLE} cannot import torch, h5py, numpy and pytest (Debian: apt-get install "
+                    "python3-torch python3-h5py python3-numpy python3-pytest)")
+  elseif(NOT TARGET mjbench_python_policy)
+    message(WARNING "mjbench: the behaviour-cloning example's test (python_behaviour_cloning) is not registered: "
+                    "mjbench has no Python policies without libpython")
+  else()
+    add_test(NAME python_behaviour_cloning
+             COMMAND ${Python3_EXECUTABLE} -B -m pytest -q -p no:cacheprovider
+                     ${PROJECT_SOURCE_DIR}/examples/behaviour_cloning/test_behaviour_cloning.py)
+    set_tests_properties(python_behaviour_cloning PROPERTIES ENVIRONMENT "MJBENCH_CLI=$<TARGET_FILE:mjbench>"
+                                                             TIMEOUT 300)
+  endif()
 endif()

@@ -13,7 +13,7 @@ packages=(
   libhdf5-dev libtorch-dev libopenblas0-pthread
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   chromium
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-torch
 )
 missing=()
 for p in "${packages[@]}"; do
