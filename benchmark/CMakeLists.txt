@@ -1,6 +1,7 @@
-# benchmark library: protocols, the episode runner, worker-process sweeps, records and episode
-# videos (MP4 through OpenCV's VideoWriter, thumbnails as PNG; Debian's split OpenCV -dev packages
-# ship no CMake config, so the libraries are found one by one, as in perturbations/).
+# benchmark library: protocols, the episode runner, worker-process sweeps, records, episode videos
+# (MP4 through OpenCV's VideoWriter, thumbnails as PNG; Debian's split OpenCV -dev packages ship no
+# CMake config, so the libraries are found one by one, as in perturbations/) and the export of demos
+# to RLBench's on-disk layout (pickles written by pickle.cc).
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
 find_library(OPENCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
@@ -9,8 +10,10 @@ find_library(OPENCV_VIDEOIO_LIBRARY opencv_videoio REQUIRED)
 add_library(mjbench_benchmark
   checkpoint_hash.cc
   episode_runner.cc
+  pickle.cc
   protocol.cc
   record.cc
+  rlbench_export.cc
   sweep.cc
   video.cc)
 target_include_directories(mjbench_benchmark PUBLIC ${PROJECT_SOURCE_DIR})

@@ -99,5 +99,6 @@ void AddSweepCommand(CLI::App& app);
 void AddTablesCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app);
+void AddExportCommand(CLI::App& app);
 
 }  // namespace mjbench::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   mjbench::cli::AddTablesCommand(app);
   mjbench::cli::AddReportCommand(app);
   mjbench::cli::AddTrainCommand(app);
+  mjbench::cli::AddExportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -14,6 +14,7 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   chromium
   pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-torch
+  python3-pil
 )
 missing=()
 for p in "${packages[@]}"; do
