@@ -224,9 +224,8 @@ std::string SpecKey(const RunnerOptions& runner, const EpisodeSpec& spec) {
 
 namespace {
 
-// Checks the sweep's options and completes the runner's from the protocol. Unknown policies and
-// options, and missing checkpoints, fail here, before any fork.
-void PrepareOptions(SweepOptions& o, SweepSummary& summary) {
+// Checks the protocol and the shard and completes the runner's options from the protocol.
+void CompleteOptions(SweepOptions& o, SweepSummary& summary) {
   if (o.registered_only) {
     summary.skipped_tasks = UnregisteredTasks(o.protocol);
     std::erase_if(o.protocol.tasks, [](const std::string& t) { return !tasks::HasTask(t); });
@@ -271,6 +270,13 @@ void PrepareOptions(SweepOptions& o, SweepSummary& summary) {
   ro.observation = o.protocol.observation;
   ro.image_size = o.protocol.image_size;
   ro.scene_bounds = o.protocol.scene_bounds;
+}
+
+// CompleteOptions, then the policy: unknown policies and options, and missing checkpoints, fail
+// here, before any fork.
+void PrepareOptions(SweepOptions& o, SweepSummary& summary) {
+  CompleteOptions(o, summary);
+  const RunnerOptions& ro = o.runner;
   { EpisodeRunner check(ro); }
   if (!ro.checkpoint.empty()) {
     const int seeds_to_check = o.seeds > 0 ? o.seeds : o.protocol.seeds;
@@ -293,8 +299,15 @@ class RecordsLock {
   RecordsLock(const std::string& records_file, bool must_lock) : path_(records_file + ".lock") {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) throw results::FileError("open the lock file", path_);
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int error = errno;
+    // Others take a shard's lock for a moment without running it (SetAsideCrashRecords in another
+    // shard's sweep, RecordsFileHolder in `mjbench status`): a sweep finding it held tries again
+    // for two seconds before it concludes that another sweep runs the shard.
+    int error = 0;
+    for (int attempts_left = must_lock ? 20 : 1;; ::usleep(100000)) {
+      error = ::flock(fd_, LOCK_EX | LOCK_NB) == 0 ? 0 : errno;
+      if (error != EWOULDBLOCK || --attempts_left == 0) break;
+    }
+    if (error != 0) {
       ::close(fd_);
       fd_ = -1;
       if (error != EWOULDBLOCK) throw results::FileError("lock", path_, error);
@@ -307,7 +320,7 @@ class RecordsLock {
     }
     const std::string pid = std::to_string(::getpid()) + "\n";
     if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-      const int error = errno;
+      error = errno;
       ::close(fd_);
       throw results::FileError("write", path_, error);
     }
@@ -702,6 +715,60 @@ void RunOnWorkers(const SweepOptions& o, PendingEpisodes& pending, RecordWriter&
 }
 
 }  // namespace
+
+std::vector<ShardProgress> SurveySweep(SweepOptions o, std::vector<std::string>* warnings) {
+  SweepSummary summary;
+  CompleteOptions(o, summary);
+  // Records are read whatever their shard count: a folder resumed with other shards holds
+  // episodes of this shard in another shard's file.
+  std::map<std::string, const EpisodeRecord*> done;
+  std::set<std::string> crashed;
+  RecordSet existing;
+  if (std::filesystem::is_directory(o.runner.out_dir)) existing = ReadRecords({o.runner.out_dir});
+  if (warnings) *warnings = existing.warnings;
+  for (const EpisodeRecord& r : existing.records) {
+    if (r.failure == Failure::kWorkerCrashed) {
+      crashed.insert(RecordKey(r));
+    } else {
+      done.emplace(RecordKey(r), &r);
+    }
+  }
+  std::vector<ShardProgress> shards(static_cast<size_t>(o.shard_count));
+  for (int i = 0; i < o.shard_count; ++i) shards[static_cast<size_t>(i)].shard = i;
+  // The whole plan in order: the episode at position p belongs to shard p mod N (PlanEpisodes).
+  const std::vector<EpisodeSpec> plan =
+      PlanEpisodes(o.protocol, o.seeds > 0 ? o.seeds : o.protocol.seeds,
+                   o.episodes > 0 ? o.episodes : o.protocol.eval_episodes, o.base_seed, 0, 1);
+  for (size_t p = 0; p < plan.size(); ++p) {
+    ShardProgress& s = shards[p % shards.size()];
+    ++s.planned;
+    const std::string key = SpecKey(o.runner, plan[p]);
+    if (const auto it = done.find(key); it != done.end()) {
+      ++s.recorded;
+      if (it->second->success) ++s.successes;
+      if (it->second->failure != Failure::kNone) ++s.failures[FailureName(it->second->failure)];
+    } else if (crashed.count(key)) {
+      ++s.crashed;
+    }
+  }
+  return shards;
+}
+
+std::string RecordsFileHolder(const std::string& records_file) {
+  const std::string path = records_file + ".lock";
+  // Read-only: `mjbench status` may look at a folder it cannot write.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return "";
+  std::string holder;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {
+    if (errno == EWOULDBLOCK) {
+      std::getline(std::ifstream(path), holder);
+      if (holder.empty() || holder.find_first_not_of("0123456789") != std::string::npos) holder = "unknown";
+    }
+  }
+  ::close(fd);  // drops the probe's lock, if it took one
+  return holder;
+}
 
 SweepSummary RunSweep(SweepOptions o) {
   const Clock::time_point start = Clock::now();

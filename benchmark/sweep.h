@@ -18,6 +18,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "benchmark/episode_runner.h"
@@ -73,5 +74,24 @@ SweepSummary RunSweep(SweepOptions options);
 
 // Parses "I/N" (0 <= I < N); throws std::invalid_argument.
 std::pair<int, int> ParseShard(const std::string& text);
+
+// How far one shard of a sweep has come, from the records in its folder (any records file there:
+// an episode recorded by an earlier run with other shards counts too).
+struct ShardProgress {
+  int shard = 0;
+  int planned = 0;   // episodes of the shard
+  int recorded = 0;  // of those, with a result in the folder (worker_crashed records are not results)
+  int successes = 0;
+  int crashed = 0;                      // planned episodes whose only record is worker_crashed (a resume reruns them)
+  std::map<std::string, int> failures;  // FailureName -> recorded episodes
+};
+// Every shard of the sweep `options` describes (options.shard_count shards; shard_index is not
+// used): its plan against the records in options.runner.out_dir. Checks the protocol as RunSweep
+// does (throws std::invalid_argument) but sets up no policy; `warnings` gets the records' bad lines.
+std::vector<ShardProgress> SurveySweep(SweepOptions options, std::vector<std::string>* warnings = nullptr);
+
+// The pid written in a records file's lock (records-IofN.jsonl.lock) while a sweep holds it, ""
+// when no sweep holds it. It probes the lock; a sweep starting during the probe waits for it.
+std::string RecordsFileHolder(const std::string& records_file);
 
 }  // namespace mjbench::benchmark

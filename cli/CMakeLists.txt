@@ -2,6 +2,8 @@ add_executable(mjbench main.cc render_command.cc tasks_command.cc demos_command.
 target_link_libraries(mjbench PRIVATE mjbench_tasks mjbench_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_sources(mjbench PRIVATE eval_command.cc sweep_command.cc tables_command.cc report_command.cc export_command.cc)
 target_link_libraries(mjbench PRIVATE mjbench_benchmark mjbench_results mjbench_policy)
+# --slurm of sweep and demos, and `mjbench status`.
+target_sources(mjbench PRIVATE slurm.cc status_command.cc)
 if(MJBENCH_WITH_TORCH)
   target_sources(mjbench PRIVATE train_command.cc)
   target_link_libraries(mjbench PRIVATE mjbench_flow2act)

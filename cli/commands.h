@@ -96,6 +96,7 @@ void AddTasksCommand(CLI::App& app);
 void AddDemosCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddSweepCommand(CLI::App& app);
+void AddStatusCommand(CLI::App& app);
 void AddTablesCommand(CLI::App& app);
 void AddReportCommand(CLI::App& app);
 void AddTrainCommand(CLI::App& app);

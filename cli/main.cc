@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   mjbench::cli::AddDemosCommand(app);
   mjbench::cli::AddEvalCommand(app);
   mjbench::cli::AddSweepCommand(app);
+  mjbench::cli::AddStatusCommand(app);
   mjbench::cli::AddTablesCommand(app);
   mjbench::cli::AddReportCommand(app);
   mjbench::cli::AddTrainCommand(app);

@@ -48,6 +48,10 @@ add_dependencies(benchmark_inputs_test mjbench)
 mjbench_test(benchmark_rlbench_export_test benchmark_rlbench_export_test.cc mjbench_benchmark)
 target_compile_definitions(benchmark_rlbench_export_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
 add_dependencies(benchmark_rlbench_export_test mjbench)
+# --slurm's job array script, run here as Slurm would run its array tasks, and `mjbench status`.
+mjbench_test(cli_slurm_test cli_slurm_test.cc mjbench_benchmark)
+target_compile_definitions(cli_slurm_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
+add_dependencies(cli_slurm_test mjbench)
 # Per-task tests: every task_<name>_test.cc, without a line here.
 file(GLOB MJBENCH_TASK_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/task_*_test.cc)
 foreach(source ${MJBENCH_TASK_TESTS})
