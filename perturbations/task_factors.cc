@@ -12,6 +12,15 @@ namespace {
 std::map<std::string, TaskFactors> ColosseumConfigs() {
   std::map<std::string, TaskFactors> c;
 
+  // close_laptop_lid.yaml: the laptop is manipulated (no receiver): one colour each for its base,
+  // its lid and the holder; the holder and the laptop's base by one scale in [0.75, 1]
+  // (scale_same), here the holder with the laptop on it (the laptop is the holder's child); two
+  // distractors. No texture, friction or mass factor.
+  TaskFactors close_laptop_lid;
+  close_laptop_lid.mo_color = {{"laptop_base", "laptop_lid", "laptop_holder"}, false};
+  close_laptop_lid.mo_size = {{"laptop_holder"}, 0.75, 1.0, true};
+  c["close_laptop_lid"] = close_laptop_lid;
+
   // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
   // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
   // the pillars' texture with cube mapping at uv 0.1; the ring's size in [1, 1.5], the pillars'
