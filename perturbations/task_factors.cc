@@ -54,6 +54,16 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   reach_and_drag.mass = {{"cube"}, 0.5, 2.5, false};
   c["reach_and_drag"] = reach_and_drag;
 
+  // slide_block_to_target.yaml: the block is manipulated (no receiver: the target square is not a
+  // target of any factor); its colour and texture (plane mapping), its friction in [0.75, 1] and
+  // its mass in [1, 15] kg. No size factor (commented out in the yaml, its index off in the json).
+  TaskFactors slide_block_to_target;
+  slide_block_to_target.mo_color = {{"block"}, false};
+  slide_block_to_target.mo_texture = {{"block"}, false};
+  slide_block_to_target.friction = {{"block"}, 0.75, 1.0, true};
+  slide_block_to_target.mass = {{"block"}, 1.0, 15.0, false};
+  c["slide_block_to_target"] = slide_block_to_target;
+
   // stack_cups.yaml: the three cups are the manipulated objects (no receiver): colour and texture
   // one draw per cup (plane mapping), one scale in [0.75, 1.25] for all three (scale_same); one
   // distractor; no friction or mass factor (its json switches them on, but no yaml entry matches).

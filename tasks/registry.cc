@@ -37,6 +37,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(insert_usb_in_computer) \
   X(screw_nail) \
   X(plug_charger_in_power_supply) \
+  X(slide_block_to_target) \
   X(close_laptop_lid) \
   /* end of the task list */
 // clang-format on

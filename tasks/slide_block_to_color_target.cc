@@ -16,14 +16,9 @@
 // goes through the block's centre. RLBench moves round low (point2c to point2d); here the hand,
 // 0.2 m across, would sweep over the block, so it lifts first: 7 keyframes for an L, not 6.
 //
-// Where MuJoCo forces a difference: the block's contacts have a friction of 0.7 (the block's geom
-// takes priority). With MuJoCo's default of 1 the cube, pushed by the fingers' 5 cm tall faces,
-// tips forward onto its front edge (measured: 14 degrees) and is carried rather than slid; at 0.5
-// it slides on by a centimetre after the push, and the second stroke of an L misses it.
-#include <cmath>
-
-#include "tasks/parts/geometry.h"
-#include "tasks/parts/hand.h"
+// Where MuJoCo forces a difference: the block's contacts have a friction of 0.7 (tasks/parts/
+// push_block.h, shared with slide_block_to_target, says why).
+#include "tasks/parts/push_block.h"
 #include "tasks/parts/reach.h"
 #include "tasks/task.h"
 
@@ -41,25 +36,13 @@ const TargetColor kTargets[] = {{"green", {0.0, 0.5, 0.0, 1}},
                                 {"yellow", {1.0, 1.0, 0.0, 1}}};
 constexpr int kTargetCount = 4;
 
-const sim::Vec3 kBlockHalf = sim::Vec3::Constant(0.05625 / 2);
-constexpr double kBlockMass = 0.356;
-const sim::Vec3 kBlockAt(0.025, -0.025, 0.0);  // in the task base's frame
-constexpr double kTargetHalf = 0.05;
 const sim::Vec3 kTargetAt[kTargetCount] = {{0.025, 0.15, 0}, {0.225, 0.075, 0}, {0.025, -0.30, 0}, {-0.219, -0.129, 0}};
-constexpr double kToolHeight = 0.02;  // tool point above the table while pushing
 constexpr double kClearance = 0.045;  // from the block's face to the fingers before a push (point1a: 4.9 cm)
-constexpr double kLift = 0.1;         // above a push's start, and after the first push of an L
-constexpr double kBlockFriction = 0.7;
 
 std::string Target(int k) { return "target" + std::to_string(k); }
 
-// One push of the scene file's paths, in the task base's frame: its direction (an axis) and where
-// along that axis the tool point stops.
-struct Stroke {
-  sim::Vec3 direction;
-  double stop;
-};
-std::vector<Stroke> Strokes(int variation) {
+// The pushes of the scene file's paths, in the task base's frame.
+std::vector<parts::PushStroke> Strokes(int variation) {
   const sim::Vec3 x = sim::Vec3::UnitX(), y = sim::Vec3::UnitY();
   switch (variation) {
     case 0:
@@ -90,34 +73,14 @@ class SlideBlockToColorTarget : public Task {
   }
 
   void Build(sim::SceneBuilder& builder, sim::Body& base) const override {
-    for (int k = 0; k < kTargetCount; ++k) {
-      sim::Body t;
-      t.name = Target(k);
-      t.pos = kTargetAt[k];
-      t.geoms.push_back(parts::VisualOnly(parts::Box({.name = Target(k) + "_geom",
-                                                      .half = {kTargetHalf, kTargetHalf, 0.0005},
-                                                      .pos = {0, 0, 0.0006},
-                                                      .rgba = kTargets[k].rgba})));
-      base.children.push_back(t);
-    }
-    sim::Body block;
-    block.name = "block";
-    block.joints.push_back(sim::FreeJoint("block_joint"));
-    block.geoms.push_back(
-        parts::Box({.name = "block_geom", .half = kBlockHalf, .rgba = {0.75, 0.12, 0.1, 1}, .mass = kBlockMass}));
-    builder.AddBody(block);
+    for (int k = 0; k < kTargetCount; ++k)
+      base.children.push_back(parts::TargetSquare(Target(k), kTargetAt[k], kTargets[k].rgba));
+    builder.AddBody(parts::PushBlockBody({0.75, 0.12, 0.1, 1}));
   }
 
   void InitEpisode(Episode& e, sim::Rng&) const override {
-    const sim::Vec3 half = BlockHalf(e);  // as scaled (COLOSSEUM's size factor)
-    const sim::Vec3 at = e.ToWorld(kBlockAt + sim::Vec3(0, 0, half.z() + parts::kRestGap));
-    e.PlaceFree("block", at, e.ToWorld(sim::Quat::Identity()));
-    const int geom = e.scene().GeomId("block_geom");
-    const mjModel* m = e.scene().model();
-    e.scene().SetGeomFriction(
-        geom, sim::Vec3(kBlockFriction, m->geom_friction[3 * geom + 1], m->geom_friction[3 * geom + 2]));
-    e.scene().SetGeomPriority(geom, 1);
-    for (const planner::KeyframeAction& k : Pushes(e, at, half)) parts::RequireReach(e, k.position);
+    const sim::Vec3 at = parts::PlacePushBlock(e);
+    for (const planner::KeyframeAction& k : Pushes(e, at, parts::PushBlockHalf(e))) parts::RequireReach(e, k.position);
   }
 
   ConditionPtr Success(const Episode& e) const override {
@@ -127,38 +90,12 @@ class SlideBlockToColorTarget : public Task {
   }
 
   std::vector<planner::KeyframeAction> Expert(const Episode& e) const override {
-    return Pushes(e, e.BodyPose("block").position, BlockHalf(e));
+    return Pushes(e, e.BodyPose("block").position, parts::PushBlockHalf(e));
   }
 
  private:
-  static sim::Vec3 BlockHalf(const Episode& e) { return e.scene().BodyScale(e.scene().BodyId("block")) * kBlockHalf; }
-
-  // The keyframes of the variation's strokes for a block at `block` (world): per stroke, above its
-  // start, its start and its stop (these two ignoring collisions: the fingers touch the block),
-  // with a lift between two strokes. Worked out in the task base's frame.
   static std::vector<planner::KeyframeAction> Pushes(const Episode& e, const sim::Vec3& block, const sim::Vec3& half) {
-    const sim::Vec3 to_base = e.base().orientation.conjugate() * (block - e.base().position);
-    sim::Vec3 at(to_base.x(), to_base.y(), kToolHeight);  // the block's centre at tool height
-    const double behind = half.x() + parts::kClosedFingerHalfDepth;
-    std::vector<planner::KeyframeAction> out;
-    const std::vector<Stroke> strokes = Strokes(e.variation());
-    for (size_t i = 0; i < strokes.size(); ++i) {
-      const sim::Vec3& d = strokes[i].direction;
-      // The fingers' opening direction (tool y) along the push: turned the other way, the closed
-      // fingers drove the block sideways by up to 5 cm over a 15 cm push (measured; 1.5 cm so).
-      const sim::Vec3 d_world = e.base().orientation * d;
-      const sim::Quat down = TopDownGrasp(parts::SymmetricYaw(std::atan2(d_world.y(), d_world.x()) + M_PI / 2));
-      const sim::Vec3 start = at - (behind + kClearance) * d;
-      // The stop along d; across d, the line through the block's centre.
-      const sim::Vec3 stop = at + (strokes[i].stop - d.dot(at)) * d;
-      const sim::Vec3 lift(0, 0, kLift);
-      out.push_back(Keyframe(e.ToWorld(start + lift), down, false));
-      out.push_back(Keyframe(e.ToWorld(start), down, false, true));
-      out.push_back(Keyframe(e.ToWorld(stop), down, false, true));
-      if (i + 1 < strokes.size()) out.push_back(Keyframe(e.ToWorld(stop + lift), down, false, true));
-      at = stop + behind * d;  // where the block is left
-    }
-    return out;
+    return parts::PushKeyframes(e, block, half, Strokes(e.variation()), kClearance);
   }
 };
 
