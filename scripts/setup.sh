@@ -15,6 +15,7 @@ packages=(
   chromium
   pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-torch
   python3-pil
+  slurm-wlm munge  # tests/slurm_cluster_test.py starts a one-node Slurm cluster (sweep --slurm)
 )
 missing=()
 for p in "${packages[@]}"; do

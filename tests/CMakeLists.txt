@@ -81,3 +81,14 @@ if(MJBENCH_WITH_TORCH)
   mjbench_test(flow2act_model_test flow2act_model_test.cc mjbench_flow2act)
   target_compile_definitions(flow2act_model_test PRIVATE MJBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# `mjbench sweep --slurm` on a single-node Slurm that the test starts and stops (munged, slurmctld,
+# slurmd; tests/slurm_cluster_test.py): needs root (skipped, saying so, without it), fails saying
+# why when Slurm cannot start. About 70 s on a busy 2-core machine. Only in the main build: the
+# sanitizer build runs mjbench's --slurm code in cli_slurm_test; this test's time goes to daemons.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  find_program(MJBENCH_PYTHON3 python3 REQUIRED)
+  add_test(NAME slurm_cluster COMMAND ${MJBENCH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/slurm_cluster_test.py
+                                      $<TARGET_FILE:mjbench>)
+  set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+endif()
