@@ -96,6 +96,7 @@ void SweepStatus(const std::string& out, const SlurmSubmission& job) {
   std::printf("all     %d/%d episodes, %d successes; %d of %d shards finished%s\n", recorded, planned, successes,
               complete, job.shards,
               complete == job.shards ? "" : " (submitting the same sweep again runs what is missing)");
+  if (crashed > 0) std::printf("        %d episodes' workers crashed: they run again on resubmission\n", crashed);
 }
 
 void DemosStatus(const std::string& out, const SlurmSubmission& job) {
