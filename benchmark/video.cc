@@ -6,12 +6,16 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
+#include <dlfcn.h>
 
-#include "results/output_file.h"
+#include <filesystem>
+#include <mutex>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "benchmark/video_encoder.h"
+#include "sim/image_io.h"
 
 namespace mjbench::benchmark {
 namespace {
@@ -65,10 +69,30 @@ std::vector<std::string> Wrap(const std::string& text, int width, int lines) {
   return out;
 }
 
-std::string FourccText(int fourcc) {
-  std::string s(4, ' ');
-  for (int i = 0; i < 4; ++i) s[i] = static_cast<char>((fourcc >> (8 * i)) & 0xff);
-  return s;
+// The encoder module (video_encoder.h), loaded once, the first time a video is opened; it stays
+// loaded for the life of the process (OpenCV's FFmpeg stack does not unload cleanly).
+const MjbenchVideoEncoderApi& VideoEncoder() {
+  static const MjbenchVideoEncoderApi* api = nullptr;
+  static std::string error;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    void* module = ::dlopen(MJBENCH_VIDEO_ENCODER_MODULE, RTLD_NOW | RTLD_LOCAL);
+    if (!module) {
+      const char* why = ::dlerror();
+      error = std::string("cannot load the video encoder module: ") + (why ? why : MJBENCH_VIDEO_ENCODER_MODULE);
+      return;
+    }
+    using Entry = const MjbenchVideoEncoderApi* (*)();
+    const auto entry = reinterpret_cast<Entry>(::dlsym(module, "mjbench_video_encoder_api"));
+    if (!entry || !entry() || entry()->version != kMjbenchVideoEncoderVersion) {
+      error = std::string("the video encoder module ") + MJBENCH_VIDEO_ENCODER_MODULE +
+              " is not this build's (rebuild the target mjbench_video_encoder)";
+      return;
+    }
+    api = entry();
+  });
+  if (!api) throw std::runtime_error(error);
+  return *api;
 }
 
 }  // namespace
@@ -119,8 +143,12 @@ const std::vector<VideoCodec>& BrowserVideoCodecs() {
 }
 
 struct EpisodeVideoWriter::Impl {
-  cv::VideoWriter writer;
-  cv::Mat frame;  // BGR, reused for every frame
+  const MjbenchVideoEncoderApi* encoder_api = nullptr;
+  void* encoder = nullptr;  // open until Close()
+  cv::Mat frame;            // BGR, reused for every frame
+  ~Impl() {
+    if (encoder) encoder_api->close(encoder);
+  }
 };
 
 EpisodeVideoWriter::EpisodeVideoWriter(const std::string& path_stem, std::vector<std::string> cameras, int image_width,
@@ -141,12 +169,13 @@ EpisodeVideoWriter::EpisodeVideoWriter(const std::string& path_stem, std::vector
   const int content_height = image_height * scale_ + CaptionHeight();
   height_ = content_height + content_height % 2;
   impl_->frame = cv::Mat(height_, width_, CV_8UC3, cv::Scalar(0, 0, 0));
+  impl_->encoder_api = &VideoEncoder();
   std::string tried;
   for (const VideoCodec& c : codecs) {
     if (c.fourcc.size() != 4) throw std::invalid_argument("video codec '" + c.fourcc + "': expected four characters");
     const std::string path = path_stem + c.extension;
-    const int fourcc = cv::VideoWriter::fourcc(c.fourcc[0], c.fourcc[1], c.fourcc[2], c.fourcc[3]);
-    if (impl_->writer.open(path, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width_, height_), true)) {
+    impl_->encoder = impl_->encoder_api->open(path.c_str(), c.fourcc.c_str(), fps, width_, height_);
+    if (impl_->encoder) {
       path_ = path;
       codec_ = c;
       return;
@@ -160,7 +189,7 @@ EpisodeVideoWriter::EpisodeVideoWriter(const std::string& path_stem, std::vector
 EpisodeVideoWriter::~EpisodeVideoWriter() = default;
 
 void EpisodeVideoWriter::AddFrame(const std::vector<const std::vector<uint8_t>*>& rgb, const VideoCaption& caption) {
-  if (!impl_->writer.isOpened()) throw std::logic_error("video " + path_ + " is closed");
+  if (!impl_->encoder) throw std::logic_error("video " + path_ + " is closed");
   if (rgb.size() != cameras_.size()) {
     throw std::invalid_argument("video frame with " + std::to_string(rgb.size()) + " images; expected " +
                                 std::to_string(cameras_.size()) + " (one per camera)");
@@ -203,21 +232,21 @@ void EpisodeVideoWriter::AddFrame(const std::vector<const std::vector<uint8_t>*>
     const cv::Scalar colour = l + 1 == lines.size() ? cv::Scalar(120, 220, 255) : cv::Scalar(255, 255, 255);
     cv::putText(frame, lines[l], cv::Point(kCaptionPadding, y), kFont, kFontScale, colour, 1, cv::LINE_AA);
   }
-  impl_->writer.write(frame);
+  impl_->encoder_api->write(impl_->encoder, frame.ptr<uint8_t>());
   ++frames_;
 }
 
 void EpisodeVideoWriter::Close() {
-  if (!impl_->writer.isOpened()) return;
-  impl_->writer.release();
+  if (!impl_->encoder) return;
+  impl_->encoder_api->close(impl_->encoder);
+  impl_->encoder = nullptr;
   // VideoWriter::write reports nothing: read the header back to know that the file is whole.
-  cv::VideoCapture check(path_, cv::CAP_FFMPEG);
-  if (!check.isOpened()) throw std::runtime_error("cannot read back the video " + path_);
-  const double count = check.get(cv::CAP_PROP_FRAME_COUNT);
-  if (std::lround(count) != frames_) {
-    throw std::runtime_error("video " + path_ + " holds " + std::to_string(std::lround(count)) + " frames of the " +
-                             std::to_string(frames_) + " written (codec " +
-                             FourccText(static_cast<int>(check.get(cv::CAP_PROP_FOURCC))) + ")");
+  char fourcc[5] = {};
+  const long count = impl_->encoder_api->count_frames(path_.c_str(), fourcc);
+  if (count < 0) throw std::runtime_error("cannot read back the video " + path_);
+  if (count != frames_) {
+    throw std::runtime_error("video " + path_ + " holds " + std::to_string(count) + " frames of the " +
+                             std::to_string(frames_) + " written (codec " + fourcc + ")");
   }
 }
 
@@ -226,12 +255,15 @@ void WriteRgbPng(const std::string& path, const std::vector<uint8_t>& rgb, int w
     throw std::invalid_argument("PNG " + path + ": " + std::to_string(rgb.size()) + " bytes for a " +
                                 std::to_string(width) + "x" + std::to_string(height) + " RGB image");
   }
-  const cv::Mat source(height, width, CV_8UC3, const_cast<uint8_t*>(rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(source, bgr, cv::COLOR_RGB2BGR);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", bgr, png)) throw std::runtime_error("cannot encode the PNG " + path);
-  results::WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  // Written beside the path and renamed over it, so a reader never sees half a file.
+  const std::string partial = path + ".tmp";
+  sim::WritePngRgb(partial, width, height, rgb);
+  std::error_code error;
+  std::filesystem::rename(partial, path, error);
+  if (error) {
+    std::filesystem::remove(partial, error);
+    throw std::runtime_error("cannot write the PNG " + path + ": " + error.message());
+  }
 }
 
 }  // namespace mjbench::benchmark
