@@ -34,6 +34,16 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   insert_onto_square_peg.ro_size = {{"pillar0", "pillar1", "pillar2"}, 0.85, 1.15, true};
   c["insert_onto_square_peg"] = insert_onto_square_peg;
 
+  // meat_on_grill.yaml: the chicken and the steak are manipulated, the grill receives; one colour
+  // draw per object; the meats scaled by one draw in [0.65, 1.15] (COLOSSEUM scales only their
+  // visual shapes, chicken_visual and steak_visual; here each whole body, so they grasp as they
+  // look); no texture, friction or mass factor (their indices off or without a yaml entry).
+  TaskFactors meat_on_grill;
+  meat_on_grill.mo_color = {{"chicken", "steak"}, false};
+  meat_on_grill.ro_color = {{"grill"}, false};
+  meat_on_grill.mo_size = {{"chicken", "steak"}, 0.65, 1.15, true};
+  c["meat_on_grill"] = meat_on_grill;
+
   // open_drawer.yaml: the cabinet's colour (frame, legs and the three drawers, one colour each)
   // and the frame's size in [0.75, 1]; no receiver, no texture, friction or mass factor.
   TaskFactors open_drawer;

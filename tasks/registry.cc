@@ -38,6 +38,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(screw_nail) \
   X(plug_charger_in_power_supply) \
   X(slide_block_to_target) \
+  X(meat_on_grill) \
   X(close_laptop_lid) \
   /* end of the task list */
 // clang-format on
