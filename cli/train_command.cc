@@ -27,6 +27,10 @@ struct TrainArgs {
   int max_demos = -1;
   bool resume = false;
   bool quiet = false;
+  long stop_after = -1;
+  int nproc = 1;
+  bool srun = false;
+  int threads = 0;
 };
 
 void RunTrain(const TrainArgs& args) {
@@ -49,12 +53,19 @@ void RunTrain(const TrainArgs& args) {
   request.seed = args.seed;
   request.resume = args.resume;
   request.progress = !args.quiet;
+  request.stop_after = args.stop_after;
+  request.nproc = args.nproc;
+  request.srun = args.srun;
+  request.threads = args.threads;
   const flow2act::TrainReport report = flow2act::RunTraining(request);
+  if (!report.is_root) return;  // one report per run: rank 0's
   std::printf(
-      "trained %lld steps on %s (%d demos, %d keyframe samples): final loss %.4f, %.1f samples/s, "
-      "peak memory %.0f MiB, %.1f s\ncheckpoint: %s\n",
-      static_cast<long long>(report.steps), report.tasks.c_str(), report.demos, report.samples, report.final_loss,
-      report.samples_per_second, report.peak_rss_mib, report.wall_s, report.checkpoint.c_str());
+      "trained %lld steps on %s (%d demos, %d keyframe samples) with %d rank%s x %d thread%s: final loss %.4f, "
+      "%.1f samples/s, peak memory %.0f MiB%s, %.1f s\ncheckpoint: %s\n",
+      static_cast<long long>(report.steps), report.tasks.c_str(), report.demos, report.samples, report.ranks,
+      report.ranks == 1 ? "" : "s", report.threads_per_rank, report.threads_per_rank == 1 ? "" : "s", report.final_loss,
+      report.samples_per_second, report.peak_rss_mib, report.ranks == 1 ? "" : " per rank", report.wall_s,
+      report.checkpoint.c_str());
 }
 
 }  // namespace
@@ -76,6 +87,19 @@ void AddTrainCommand(CLI::App& app) {
   cmd->add_flag("--resume", args->resume,
                 "Continue from RUN_DIR/checkpoint.pt (bit-identical to an uninterrupted run)");
   cmd->add_flag("--quiet", args->quiet, "No progress lines");
+  cmd->add_option("--stop-after", args->stop_after,
+                  "Stop with a checkpoint once this many steps are done (for jobs with a time limit: "
+                  "--resume goes on)")
+      ->check(IntegerAtLeast(1));
+  cmd->add_option("--nproc", args->nproc,
+                  "Data-parallel ranks on this machine (train.batch split over them, gradients averaged)")
+      ->check(IntegerInRange(1, 1024));
+  cmd->add_flag("--srun", args->srun,
+                "Be one data-parallel rank of a Slurm step: rank SLURM_PROCID of SLURM_NTASKS, meeting at "
+                "MASTER_ADDR:MASTER_PORT (default port 29500)");
+  cmd->add_option("--threads", args->threads,
+                  "Torch threads per rank (default: SLURM_CPUS_PER_TASK under --srun, else 1)")
+      ->check(IntegerInRange(1, 1024));
   cmd->callback([args] { RunTrain(*args); });
 }
 

@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev liburdfdom-dev libassimp-dev libpng-dev
   libompl-dev libfcl-dev libboost-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
-  libhdf5-dev libtorch-dev libopenblas0-pthread
+  libhdf5-dev libtorch-dev libgloo-dev libopenblas0-pthread
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   chromium
   pybind11-dev python3-dev python3-numpy python3-pytest python3-h5py python3-torch

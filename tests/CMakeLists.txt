@@ -80,6 +80,10 @@ if(MJBENCH_WITH_TORCH)
   mjbench_test(flow2act_radio_test flow2act_radio_test.cc flow2act_radio)
   mjbench_test(flow2act_model_test flow2act_model_test.cc mjbench_flow2act)
   target_compile_definitions(flow2act_model_test PRIVATE MJBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Data-parallel training through the mjbench binary (--nproc, --srun).
+  mjbench_test(flow2act_distributed_test flow2act_distributed_test.cc mjbench_flow2act)
+  target_compile_definitions(flow2act_distributed_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
+  add_dependencies(flow2act_distributed_test mjbench)
 endif()
 
 # `mjbench sweep --slurm` on a single-node Slurm that the test starts and stops (munged, slurmctld,

@@ -24,6 +24,17 @@ flow2act_torch_library(flow2act_radio radio.cc safetensors.cc safetensors_header
 
 # The policy: model, inputs, backbone, training, checkpoints and the registered flow2act/flowmatch policies.
 flow2act_torch_library(mjbench_flow2act
-  backbone.cc checkpoint.cc config.cc flow2act_policy.cc geometry.cc inputs.cc model.cc points.cc trainer.cc)
+  backbone.cc checkpoint.cc config.cc distributed.cc flow2act_policy.cc geometry.cc inputs.cc model.cc points.cc
+  trainer.cc)
 target_link_libraries(mjbench_flow2act PUBLIC flow2act_ssd flow2act_meanflow flow2act_radio
   mjbench_policy mjbench_tasks nlohmann_json::nlohmann_json)
+
+# Data-parallel training (distributed.cc): libtorch's c10d Gloo process group. Debian's libtorch has it
+# compiled in, but its header includes Gloo's headers, which come with libgloo-dev (and the Gloo target,
+# which also links libgloo itself for what those headers inline).
+find_package(Gloo CONFIG QUIET)
+if(NOT Gloo_FOUND)
+  message(FATAL_ERROR "mjbench: Gloo's CMake package was not found; install Debian 12's libgloo-dev "
+                      "(scripts/setup.sh does), or configure with -DMJBENCH_WITH_TORCH=OFF")
+endif()
+target_link_libraries(mjbench_flow2act PRIVATE gloo)

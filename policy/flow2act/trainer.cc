@@ -1,20 +1,31 @@
 #include "policy/flow2act/trainer.h"
 
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "policy/flow2act/backbone.h"
+#include "policy/flow2act/distributed.h"
 #include "policy/flow2act/points.h"
 #include "policy/flow2act/train_api.h"
 #include "results/output_file.h"
@@ -181,7 +192,7 @@ DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& task
 }
 
 StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch& batch, bool drs_active,
-                   at::Generator& generator) {
+                   at::Generator& generator, const BatchSlice& slice) {
   const Context context = model->EncodeContext(batch, batch.backbone);
   VelocityOutput last;
   const VelocityField field = [&](const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t) {
@@ -189,8 +200,26 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
     return last.u;
   };
   const FlowObjectiveOptions objective = ObjectiveOptions(config.objective);
-  const FlowLoss flow = config.model.head == "meanflow" ? MeanFlowLoss(field, batch.action, objective, generator)
-                                                        : FlowMatchingLoss(field, batch.action, objective, generator);
+  // The draws of MeanFlowLoss / FlowMatchingLoss (noise, then times), made for the whole global batch so that
+  // a sample's draws do not depend on how the batch is split; with the whole batch this is those functions.
+  const torch::Tensor& x = batch.action;
+  const int64_t rows = x.size(0);
+  const int64_t global = slice.global < 0 ? rows : slice.global;
+  if (slice.first < 0 || slice.first + rows > global) {
+    throw std::invalid_argument("BatchLoss: rows [" + std::to_string(slice.first) + ", " +
+                                std::to_string(slice.first + rows) + ") are not inside a global batch of " +
+                                std::to_string(global));
+  }
+  const auto mine = [&](const torch::Tensor& all) { return all.slice(0, slice.first, slice.first + rows); };
+  const torch::Tensor noise = torch::randn({global, x.size(1)}, generator, x.options());
+  FlowLoss flow;
+  if (config.model.head == "meanflow") {
+    const FlowTimes times = SampleMeanFlowTimes(global, objective, generator, x.options());
+    flow = MeanFlowLossGiven(field, x, mine(noise), mine(times.r), mine(times.t), objective);
+  } else {
+    const torch::Tensor t = SampleFlowMatchingTimes(global, objective, generator, x.options());
+    flow = FlowMatchingLossGiven(field, x, mine(noise), mine(t), objective);
+  }
   const auto open_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 0), batch.open);
   const auto ignore_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 1), batch.ignore_collisions);
   StepLoss out;
@@ -254,17 +283,49 @@ uint64_t StepSeed(uint64_t seed, int64_t step, int purpose) {
   return sim::SplitMix64(sim::SplitMix64(seed) ^ sim::SplitMix64(static_cast<uint64_t>(step) * 4 + purpose));
 }
 
-Batch MakeTrainBatch(const DemoSet& demos, const Checkpoint& meta, int64_t step) {
+namespace {
+
+// Fisher-Yates over 0..n-1 with a generator seeded by (seed, epoch).
+std::vector<size_t> EpochPermutation(uint64_t seed, int64_t epoch, size_t n) {
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
+  sim::Rng rng(StepSeed(seed, epoch, 3));
+  for (size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.Below(i)]);
+  return order;
+}
+
+}  // namespace
+
+size_t TrainSampleIndex(uint64_t seed, int64_t position, size_t n) {
+  const int64_t count = static_cast<int64_t>(n);
+  return EpochPermutation(seed, position / count, n)[static_cast<size_t>(position % count)];
+}
+
+Batch MakeTrainBatch(const DemoSet& demos, const Checkpoint& meta, int64_t step, int64_t first, int64_t count) {
   const TrainConfig& train = meta.config.train;
-  sim::Rng rng(StepSeed(train.seed, step, 1));
+  if (count < 0) count = train.batch - first;
+  if (first < 0 || count < 1 || first + count > train.batch) {
+    throw std::invalid_argument("MakeTrainBatch: places [" + std::to_string(first) + ", " +
+                                std::to_string(first + count) + ") are not inside a batch of " +
+                                std::to_string(train.batch));
+  }
   FeaturizeOptions options;
   options.augment = true;
   options.augment_config = train.augment;
   options.random_instruction = train.augment.random_instruction;
   std::vector<Features> samples;
   const size_t n = demos.samples.size();
-  for (int64_t i = 0; i < train.batch; ++i) {
-    const size_t index = std::min(n - 1, static_cast<size_t>(rng.Uniform() * static_cast<double>(n)));
+  const uint64_t step_seed = StepSeed(train.seed, step, 1);
+  int64_t epoch = -1;
+  std::vector<size_t> order;
+  for (int64_t j = first; j < first + count; ++j) {
+    const int64_t position = step * train.batch + j;
+    if (position / static_cast<int64_t>(n) != epoch) {
+      epoch = position / static_cast<int64_t>(n);
+      order = EpochPermutation(train.seed, epoch, n);
+    }
+    const size_t index = order[static_cast<size_t>(position % static_cast<int64_t>(n))];
+    sim::Rng rng(StepSeed(step_seed, j, 1));  // the place j in the global batch, whichever rank loads it
     samples.push_back(Featurize(demos.samples[index], meta.config.model, meta.workspace, meta.vocab, options, rng));
   }
   Batch batch = Collate(samples);
@@ -288,8 +349,19 @@ double PeakRssMiB() {
 
 TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const TrainOptions& options) {
   if (demos.samples.empty()) throw std::runtime_error("train: no keyframe samples");
+  DataParallel* const group = options.data_parallel;
+  const int64_t world = group ? group->world_size() : 1;
+  const bool root = !group || group->is_root();
+  if (config.train.batch % world != 0) {
+    throw std::invalid_argument("train: train.batch " + std::to_string(config.train.batch) +
+                                " cannot be split evenly over " + std::to_string(world) + " ranks");
+  }
+  const int64_t local_batch = config.train.batch / world;
+  const BatchSlice slice{config.train.batch, (group ? group->rank() : 0) * local_batch};
   CheckRunFolder(options.out_dir, options.resume);
-  fs::create_directories(options.out_dir);
+  // Every rank has looked at the folder before rank 0 writes into it.
+  if (group) group->Barrier();
+  if (root) fs::create_directories(options.out_dir);
   const std::string checkpoint_path = options.out_dir + "/checkpoint.pt";
   const std::string csv_path = options.out_dir + "/loss.csv";
 
@@ -317,11 +389,20 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
   torch::optim::AdamW optimizer(model->parameters(),
                                 torch::optim::AdamWOptions(config.train.lr).weight_decay(config.train.weight_decay));
   if (meta.step > 0) LoadOptimizerState(checkpoint_path, optimizer);
+  if (group) {
+    // The ranks start from rank 0's weights (they already agree: same seed, or the same checkpoint).
+    std::vector<torch::Tensor> weights = model->parameters();
+    for (const torch::Tensor& p : ema->parameters()) weights.push_back(p);
+    group->BroadcastFromRoot(weights);
+  }
 
-  // Written once the checkpoint (if resuming) has been checked against it.
-  results::WriteFileAtomically(options.out_dir + "/config.json", ToJson(config).dump(2) + "\n");
-  StartLossCurve(csv_path, meta.step);
-  results::OutputFile csv(csv_path, results::OutputFile::Mode::kAppend);
+  // Written once the checkpoint (if resuming) has been checked against it; by rank 0 only.
+  std::optional<results::OutputFile> csv;
+  if (root) {
+    results::WriteFileAtomically(options.out_dir + "/config.json", ToJson(config).dump(2) + "\n");
+    StartLossCurve(csv_path, meta.step);
+    csv.emplace(csv_path, results::OutputFile::Mode::kAppend);
+  }
 
   const int64_t total = meta.total_steps;
   std::deque<std::future<Batch>> prefetch;
@@ -331,7 +412,9 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
     while (static_cast<int64_t>(prefetch.size()) < depth && next_to_load < total) {
       const int64_t s = next_to_load++;
       const auto policy = config.train.loader_threads > 0 ? std::launch::async : std::launch::deferred;
-      prefetch.push_back(std::async(policy, [&demos, &meta, s]() { return MakeTrainBatch(demos, meta, s); }));
+      prefetch.push_back(std::async(policy, [&demos, &meta, s, &slice, local_batch]() {
+        return MakeTrainBatch(demos, meta, s, slice.first, local_batch);
+      }));
     }
   };
 
@@ -349,15 +432,23 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
     load_ahead();
     auto generator = at::detail::createCPUGenerator(StepSeed(config.train.seed, step, 2));
     const bool drs_active = DrsActiveAtStep(config.model, step, total);
-    const StepLoss loss = BatchLoss(model, config, batch, drs_active, generator);
-    if (!std::isfinite(loss.total.item<double>())) {
-      throw std::runtime_error("train: loss is not finite at step " + std::to_string(step) +
-                               " (lower train.lr or check the demos)");
-    }
+    StepLoss loss = BatchLoss(model, config, batch, drs_active, generator, slice);
     const double lr = LearningRate(config.train, step, total);
     ApplyLearningRate(optimizer, lr);
     optimizer.zero_grad();
     loss.total.backward();
+    // Means over the ranks (each rank's loss is the mean over its equal slice, so these are the means over
+    // the global batch); checked after the all-reduce so that every rank stops at the same step.
+    std::vector<double> stats{loss.total.item<double>(), loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce};
+    if (group) group->AverageGradients(model->parameters(), stats);
+    loss.flow = stats[1];
+    loss.flow_error = stats[2];
+    loss.open_bce = stats[3];
+    loss.ignore_bce = stats[4];
+    if (!std::isfinite(stats[0])) {
+      throw std::runtime_error("train: loss is not finite at step " + std::to_string(step) +
+                               " (lower train.lr or check the demos)");
+    }
     if (config.train.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), config.train.grad_clip);
     optimizer.step();
     {
@@ -369,10 +460,10 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(decay).add_(src[i], 1.0 - decay);
     }
     meta.step = step + 1;
-    last_loss = loss.total.item<double>();
+    last_loss = stats[0];
     interval_samples += config.train.batch;
     const bool log = meta.step % config.train.log_every == 0 || meta.step == total;
-    if (log) {
+    if (log && root) {
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - interval_start).count();
       const double rate = interval_samples / std::max(dt, 1e-9);
@@ -382,7 +473,7 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       std::snprintf(row, sizeof(row), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%d,%.1f", static_cast<long long>(meta.step),
                     last_loss, loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce, lr, drs_active ? 1 : 0,
                     rate);
-      csv.Write(std::string(row) + "\n");
+      csv->Write(std::string(row) + "\n");
       if (options.progress) {
         const double elapsed = std::chrono::duration<double>(now - start).count();
         const double eta =
@@ -396,15 +487,17 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       summary.samples_per_second = rate;
     }
     const bool stop = options.stop_after >= 0 && meta.step >= options.stop_after;
-    if (meta.step % config.train.checkpoint_every == 0 || meta.step == total || stop) {
+    if (root && (meta.step % config.train.checkpoint_every == 0 || meta.step == total || stop)) {
       // The curve up to the checkpoint survives whatever the checkpoint survives: a resume keeps
       // those rows and redoes only the later ones.
-      csv.Sync();
+      csv->Sync();
       SaveCheckpoint(checkpoint_path, meta, model, ema, &optimizer);
     }
     if (stop) break;
   }
-  csv.Close();
+  if (csv) csv->Close();
+  // The other ranks end once rank 0's last checkpoint is written (a launcher may take their exit as done).
+  if (group) group->Barrier();
   summary.steps = meta.step;
   summary.final_loss = last_loss;
   summary.peak_rss_mib = PeakRssMiB();
@@ -415,19 +508,45 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
 }  // namespace mjbench::flow2act
 
 namespace mjbench::flow2act {
+namespace {
 
-TrainReport RunTraining(const TrainRequest& request) {
-  const auto start = std::chrono::steady_clock::now();
-  CheckRunFolder(request.out_dir, request.resume);
+Flow2ActConfig RequestConfig(const TrainRequest& request) {
   Flow2ActConfig config = LoadConfig(request.config_path);
   if (request.seed >= 0) config.train.seed = static_cast<uint64_t>(request.seed);
-  torch::set_num_threads(1);  // one torch thread on 2 cores: more only slows OpenBLAS down
+  return config;
+}
+
+int ThreadsPerRank(const TrainRequest& request) {
+  if (request.threads > 0) return request.threads;
+  if (request.srun) {
+    if (const char* cpus = std::getenv("SLURM_CPUS_PER_TASK")) {
+      const int n = std::atoi(cpus);
+      if (n > 0) return n;
+    }
+  }
+  // Measured on 2 cores (docs/flow2act.md): a second torch thread in one process gains less than a second
+  // process does, so one thread per rank and as many ranks as cores.
+  return 1;
+}
+
+// One rank's training (or the only process's): joins the group, loads the demos, trains.
+TrainReport RunRank(const TrainRequest& request, const DataParallelOptions& ranks) {
+  const auto start = std::chrono::steady_clock::now();
+  CheckRunFolder(request.out_dir, request.resume);
+  const Flow2ActConfig config = RequestConfig(request);
+  const int threads = ThreadsPerRank(request);
+  torch::set_num_threads(threads);
+  // Joined before the demos are loaded: a rank that fails to load them then stops the others at once (their
+  // connections close) instead of leaving them waiting for it to join.
+  DataParallel group(ranks);
   const DemoSet demos = LoadDemoSet(request.demos_dir, request.tasks, config.model, request.max_demos);
   TrainOptions options;
   options.out_dir = request.out_dir;
   options.steps = request.steps;
   options.resume = request.resume;
-  options.progress = request.progress;
+  options.stop_after = request.stop_after;
+  options.progress = request.progress && group.is_root();
+  options.data_parallel = ranks.world_size > 1 ? &group : nullptr;
   const TrainSummary s = Train(config, demos, options);
   TrainReport r;
   r.steps = s.steps;
@@ -439,7 +558,158 @@ TrainReport RunTraining(const TrainRequest& request) {
   r.peak_rss_mib = s.peak_rss_mib;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.checkpoint = s.checkpoint;
+  r.ranks = ranks.world_size;
+  r.threads_per_rank = threads;
+  r.is_root = group.is_root();
   return r;
+}
+
+nlohmann::json ReportToJson(const TrainReport& r) {
+  return {{"steps", r.steps},
+          {"tasks", r.tasks},
+          {"demos", r.demos},
+          {"samples", r.samples},
+          {"final_loss", r.final_loss},
+          {"samples_per_second", r.samples_per_second},
+          {"peak_rss_mib", r.peak_rss_mib},
+          {"checkpoint", r.checkpoint},
+          {"threads_per_rank", r.threads_per_rank}};
+}
+
+TrainReport ReportFromJson(const nlohmann::json& j) {
+  TrainReport r;
+  r.steps = j.at("steps").get<int64_t>();
+  r.tasks = j.at("tasks").get<std::string>();
+  r.demos = j.at("demos").get<int>();
+  r.samples = j.at("samples").get<int>();
+  r.final_loss = j.at("final_loss").get<double>();
+  r.samples_per_second = j.at("samples_per_second").get<double>();
+  r.peak_rss_mib = j.at("peak_rss_mib").get<double>();
+  r.checkpoint = j.at("checkpoint").get<std::string>();
+  r.threads_per_rank = j.at("threads_per_rank").get<int>();
+  return r;
+}
+
+std::string ExitDescription(int status) {
+  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("signal ") + strsignal(WTERMSIG(status));
+  return "status " + std::to_string(status);
+}
+
+// --nproc N: forks N ranks (this process has not touched torch yet, so a fork is safe), each of which runs
+// RunRank and _exits; they meet through a FileStore in a fresh temporary folder and Gloo on the loopback
+// address. The first rank to fail stops the others (SIGTERM), and the error names it. Rank 0 hands its report
+// back through a pipe.
+TrainReport LaunchLocalRanks(const TrainRequest& request) {
+  const auto start = std::chrono::steady_clock::now();
+  // What every rank would refuse, refused once.
+  CheckRunFolder(request.out_dir, request.resume);
+  const Flow2ActConfig config = RequestConfig(request);
+  if (config.train.batch % request.nproc != 0) {
+    throw std::invalid_argument("train: train.batch " + std::to_string(config.train.batch) + " of " +
+                                request.config_path + " cannot be split evenly over --nproc " +
+                                std::to_string(request.nproc));
+  }
+  std::string folder = (fs::temp_directory_path() / "mjbench_train_XXXXXX").string();
+  if (!::mkdtemp(folder.data())) throw std::runtime_error("train: cannot create a folder in " + folder);
+  DataParallelOptions ranks;
+  ranks.world_size = request.nproc;
+  ranks.store_file = folder + "/store";
+  ranks.host_name = "127.0.0.1";
+  int report_pipe[2];
+  if (::pipe(report_pipe) != 0) throw std::runtime_error("train: pipe: " + std::string(std::strerror(errno)));
+  std::fflush(nullptr);
+  const pid_t parent = ::getpid();
+  std::vector<pid_t> children;
+  for (int rank = 0; rank < request.nproc; ++rank) {
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      for (pid_t c : children) ::kill(c, SIGTERM);
+      for (pid_t c : children) ::waitpid(c, nullptr, 0);
+      throw std::runtime_error("train: fork: " + std::string(std::strerror(errno)));
+    }
+    if (pid == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // the launcher gone (killed), the ranks go too
+      if (::getppid() != parent) ::_exit(1);
+      ::close(report_pipe[0]);
+      int code = 0;
+      try {
+        DataParallelOptions mine = ranks;
+        mine.rank = rank;
+        const TrainReport report = RunRank(request, mine);
+        if (rank == 0) {
+          const std::string line = ReportToJson(report).dump() + "\n";
+          if (::write(report_pipe[1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) code = 1;
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "train: rank %d of %d: %s\n", rank, request.nproc, e.what());
+        code = 1;
+      }
+      std::fflush(nullptr);
+      ::_exit(code);
+    }
+    children.push_back(pid);
+  }
+  ::close(report_pipe[1]);
+  // The report (under a pipe buffer's size) is read while waiting, so rank 0 never blocks on writing it.
+  std::string report_text;
+  std::thread reader([&] {
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(report_pipe[0], buffer, sizeof buffer)) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;
+      report_text.append(buffer, static_cast<size_t>(n));
+    }
+  });
+  std::string failure;
+  size_t running = children.size();
+  while (running > 0) {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    const auto it = std::find(children.begin(), children.end(), pid);
+    if (it == children.end()) continue;
+    --running;
+    const int rank = static_cast<int>(it - children.begin());
+    *it = -1;
+    if ((!WIFEXITED(status) || WEXITSTATUS(status) != 0) && failure.empty()) {
+      failure = "train: rank " + std::to_string(rank) + " of " + std::to_string(request.nproc) + " failed (" +
+                ExitDescription(status) + "); the other ranks were stopped";
+      for (pid_t c : children) {
+        if (c > 0) ::kill(c, SIGTERM);
+      }
+    }
+  }
+  reader.join();
+  ::close(report_pipe[0]);
+  std::error_code ignored;
+  fs::remove_all(folder, ignored);
+  if (!failure.empty()) throw std::runtime_error(failure);
+  TrainReport report;
+  try {
+    report = ReportFromJson(nlohmann::json::parse(report_text));
+  } catch (const std::exception& e) {
+    throw std::runtime_error("train: rank 0 ended without its report ('" + report_text.substr(0, 80) + "')");
+  }
+  report.ranks = request.nproc;
+  report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace
+
+TrainReport RunTraining(const TrainRequest& request) {
+  if (request.nproc < 1)
+    throw std::invalid_argument("train: --nproc must be >= 1, not " + std::to_string(request.nproc));
+  if (request.srun && request.nproc > 1) {
+    throw std::invalid_argument("train: give --srun (one rank per Slurm task) or --nproc N (N ranks here), not both");
+  }
+  if (request.srun) return RunRank(request, DataParallelFromSlurmEnvironment());
+  if (request.nproc > 1) return LaunchLocalRanks(request);
+  return RunRank(request, DataParallelOptions{});
 }
 
 }  // namespace mjbench::flow2act
