@@ -6,7 +6,9 @@ target_link_libraries(mjbench PRIVATE mjbench_benchmark mjbench_results mjbench_
 target_sources(mjbench PRIVATE slurm.cc status_command.cc)
 if(MJBENCH_WITH_TORCH)
   target_sources(mjbench PRIVATE train_command.cc)
-  target_link_libraries(mjbench PRIVATE mjbench_flow2act)
+  # libtorch is loaded only when a Flow2Act policy is made or train runs (policy/flow2act/register.h).
+  target_link_libraries(mjbench PRIVATE mjbench_flow2act_loader)
+  add_dependencies(mjbench mjbench_flow2act_module)
   target_compile_definitions(mjbench PRIVATE MJBENCH_WITH_TORCH=1)
 else()
   target_sources(mjbench PRIVATE train_unavailable_command.cc)

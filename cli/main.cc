@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mjbench: RLBench-style keyframe manipulation benchmarks on MuJoCo, headless"};
   app.require_subcommand(1);
 #ifdef MJBENCH_WITH_TORCH
-  mjbench::flow2act::RegisterFlow2ActPolicies();  // before the commands list the policy names
+  mjbench::flow2act::RegisterFlow2ActPoliciesOnDemand();  // before the commands list the policy names
 #endif
   mjbench::cli::AddRenderCommand(app);
   mjbench::cli::AddTasksCommand(app);

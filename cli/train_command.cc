@@ -11,7 +11,7 @@
 
 #include "benchmark/protocol.h"
 #include "cli/commands.h"
-#include "policy/flow2act/train_api.h"
+#include "policy/flow2act/register.h"
 
 namespace mjbench::cli {
 namespace {
@@ -57,7 +57,7 @@ void RunTrain(const TrainArgs& args) {
   request.nproc = args.nproc;
   request.srun = args.srun;
   request.threads = args.threads;
-  const flow2act::TrainReport report = flow2act::RunTraining(request);
+  const flow2act::TrainReport report = flow2act::LoadFlow2ActModule().run_training(request);
   if (!report.is_root) return;  // one report per run: rank 0's
   std::printf(
       "trained %lld steps on %s (%d demos, %d keyframe samples) with %d rank%s x %d thread%s: final loss %.4f, "

@@ -75,6 +75,10 @@ endforeach()
 
 # Flow2Act (policy/flow2act): one binary per piece, and the model as a whole (builds with libtorch only).
 if(MJBENCH_WITH_TORCH)
+  # The CLI maps libtorch only for Flow2Act (policy/flow2act/register.h); the module loads on its own.
+  mjbench_test(flow2act_module_test flow2act_module_test.cc mjbench_flow2act_loader)
+  target_compile_definitions(flow2act_module_test PRIVATE MJBENCH_CLI="$<TARGET_FILE:mjbench>")
+  add_dependencies(flow2act_module_test mjbench mjbench_flow2act_module)
   mjbench_test(flow2act_ssd_test flow2act_ssd_test.cc flow2act_ssd)
   mjbench_test(flow2act_meanflow_test flow2act_meanflow_test.cc flow2act_meanflow)
   mjbench_test(flow2act_radio_test flow2act_radio_test.cc flow2act_radio)

@@ -22,12 +22,20 @@ flow2act_torch_library(flow2act_ssd ssd.cc)
 flow2act_torch_library(flow2act_meanflow meanflow.cc)
 flow2act_torch_library(flow2act_radio radio.cc safetensors.cc safetensors_header.cc)
 
+# The registry's entries for flow2act and flowmatch, and the loader of the module below: plain C++,
+# what the mjbench CLI links in place of the library (register.h says why).
+add_library(mjbench_flow2act_loader STATIC loader.cc policy_infos.cc)
+target_include_directories(mjbench_flow2act_loader PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mjbench_flow2act_loader PUBLIC mjbench_policy PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(mjbench_flow2act_loader PRIVATE
+  MJBENCH_FLOW2ACT_MODULE="$<TARGET_FILE:mjbench_flow2act_module>")
+
 # The policy: model, inputs, backbone, training, checkpoints and the registered flow2act/flowmatch policies.
 flow2act_torch_library(mjbench_flow2act
   backbone.cc checkpoint.cc config.cc distributed.cc flow2act_policy.cc geometry.cc inputs.cc model.cc points.cc
   trainer.cc)
 target_link_libraries(mjbench_flow2act PUBLIC flow2act_ssd flow2act_meanflow flow2act_radio
-  mjbench_policy mjbench_tasks nlohmann_json::nlohmann_json)
+  mjbench_flow2act_loader mjbench_policy mjbench_tasks nlohmann_json::nlohmann_json)
 
 # Data-parallel training (distributed.cc): libtorch's c10d Gloo process group. Debian's libtorch has it
 # compiled in, but its header includes Gloo's headers, which come with libgloo-dev (and the Gloo target,
@@ -38,3 +46,10 @@ if(NOT Gloo_FOUND)
                       "(scripts/setup.sh does), or configure with -DMJBENCH_WITH_TORCH=OFF")
 endif()
 target_link_libraries(mjbench_flow2act PRIVATE gloo)
+
+# The library and libtorch as one shared module for the CLI (register.h, module.cc): the static
+# libraries inside it keep their symbols to themselves (--exclude-libs), so the module exports only
+# its entry point.
+add_library(mjbench_flow2act_module MODULE module.cc)
+target_link_libraries(mjbench_flow2act_module PRIVATE mjbench_flow2act)
+target_link_options(mjbench_flow2act_module PRIVATE -Wl,--exclude-libs,ALL)

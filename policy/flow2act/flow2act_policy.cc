@@ -111,19 +111,19 @@ class Flow2ActPolicy : public policy::Policy {
 
 }  // namespace
 
+std::unique_ptr<policy::Policy> MakeFlow2ActFamilyPolicy(const std::string& name, const policy::PolicyConfig& config) {
+  if (name == "flow2act") return std::make_unique<Flow2ActPolicy>("flow2act", config, "meanflow", 1);
+  if (name == "flowmatch") return std::make_unique<Flow2ActPolicy>("flowmatch", config, "flowmatch", 16);
+  throw std::invalid_argument("policy '" + name + "': not one of Flow2Act's (flow2act, flowmatch)");
+}
+
 void RegisterFlow2ActPolicies() {
-  policy::RegisterPolicy(
-      {"flow2act",
-       "Flow2Act (MeanFlow head) from a checkpoint of mjbench train; nfe evaluations (default 1)",
-       {"nfe", "ema", "seed"},
-       [](const policy::PolicyConfig& c) { return std::make_unique<Flow2ActPolicy>("flow2act", c, "meanflow", 1); }});
-  policy::RegisterPolicy(
-      {"flowmatch",
-       "the same network trained with flow matching (Table V w/o MeanFlow); nfe Euler steps (default 16)",
-       {"nfe", "ema", "seed"},
-       [](const policy::PolicyConfig& c) {
-         return std::make_unique<Flow2ActPolicy>("flowmatch", c, "flowmatch", 16);
-       }});
+  for (policy::PolicyInfo info : Flow2ActPolicyInfos()) {
+    info.factory = [name = info.name](const policy::PolicyConfig& config) {
+      return MakeFlow2ActFamilyPolicy(name, config);
+    };
+    policy::RegisterPolicy(std::move(info));
+  }
 }
 
 }  // namespace mjbench::flow2act
