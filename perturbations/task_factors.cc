@@ -21,6 +21,16 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   close_laptop_lid.mo_size = {{"laptop_holder"}, 0.75, 1.0, true};
   c["close_laptop_lid"] = close_laptop_lid;
 
+  // turn_oven_on.yaml: the oven is manipulated (no receiver): one colour each for its frame,
+  // base, door, tray and knobs (here the bodies oven_frame, oven_door, oven_tray and oven_knob);
+  // the knob's size in [0.5, 1.5]. No distractor factor (the only task without one), no texture,
+  // friction or mass factor.
+  TaskFactors turn_oven_on;
+  turn_oven_on.mo_color = {{"oven_frame", "oven_door", "oven_tray", "oven_knob"}, false};
+  turn_oven_on.mo_size = {{"oven_knob"}, 0.5, 1.5, false};
+  turn_oven_on.distractors = 0;
+  c["turn_oven_on"] = turn_oven_on;
+
   // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
   // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
   // the pillars' texture with cube mapping at uv 0.1; the ring's size in [1, 1.5], the pillars'

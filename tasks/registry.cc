@@ -40,6 +40,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(slide_block_to_target) \
   X(meat_on_grill) \
   X(close_laptop_lid) \
+  X(turn_oven_on) \
   /* end of the task list */
 // clang-format on
 
