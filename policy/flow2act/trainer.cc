@@ -524,8 +524,9 @@ int ThreadsPerRank(const TrainRequest& request) {
       if (n > 0) return n;
     }
   }
-  // Measured on 2 cores (docs/flow2act.md): a second torch thread in one process gains less than a second
-  // process does, so one thread per rank and as many ranks as cores.
+  // Measured on 2 idle cores (docs/flow2act.md): a second torch thread in one process gains nothing (the
+  // network's ops are small), a second process nearly doubles the rate; so one thread per rank, one rank per
+  // core.
   return 1;
 }
 
