@@ -84,6 +84,18 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   slide_block_to_target.mass = {{"block"}, 1.0, 15.0, false};
   c["slide_block_to_target"] = slide_block_to_target;
 
+  // straighten_rope.yaml: the rope is manipulated (no receiver). Its colour, one draw for all
+  // (color_same), and its texture, one draw per target (plane mapping), go to the sixteen middle
+  // segments and the two green areas (COLOSSEUM's targets Cylinder1-16, head_target and head_tail);
+  // the head and the tail keep theirs. Two distractors. No size factor (its index is off in the
+  // strategy json), no friction or mass factor (no yaml entry).
+  TaskFactors straighten_rope;
+  std::vector<std::string> rope = {"rope_tail_target", "rope_head_target"};
+  for (int k = 1; k <= 16; ++k) rope.push_back("rope_segment" + std::to_string(k));
+  straighten_rope.mo_color = {rope, true};
+  straighten_rope.mo_texture = {rope, false};
+  c["straighten_rope"] = straighten_rope;
+
   // stack_cups.yaml: the three cups are the manipulated objects (no receiver): colour and texture
   // one draw per cup (plane mapping), one scale in [0.75, 1.25] for all three (scale_same); one
   // distractor; no friction or mass factor (its json switches them on, but no yaml entry matches).
