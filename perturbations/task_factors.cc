@@ -31,6 +31,17 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   turn_oven_on.distractors = 0;
   c["turn_oven_on"] = turn_oven_on;
 
+  // close_box.yaml: the box is manipulated (no receiver): one colour each for box_base and
+  // box_lid; box_base scaled in [0.75, 1.15], here with the lid on it (the lid is its child, as
+  // in COLOSSEUM, where box_base is the model that holds the joint and the lid); two distractors.
+  // The yaml's texture of box_base and box_lid is left out: its index is off in the strategy json,
+  // so COLOSSEUM runs it only inside All, which has no such factor here (and COLOSSEUM skips
+  // box_base, a compound shape, so it would only texture the lid). No friction or mass factor.
+  TaskFactors close_box;
+  close_box.mo_color = {{"box_base", "box_lid"}, false};
+  close_box.mo_size = {{"box_base"}, 0.75, 1.15, false};
+  c["close_box"] = close_box;
+
   // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
   // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
   // the pillars' texture with cube mapping at uv 0.1; the ring's size in [1, 1.5], the pillars'

@@ -41,6 +41,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(meat_on_grill) \
   X(close_laptop_lid) \
   X(turn_oven_on) \
+  X(close_box) \
   X(straighten_rope) \
   /* end of the task list */
 // clang-format on
