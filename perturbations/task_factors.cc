@@ -142,6 +142,18 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   put_money_in_safe.mo_size = {{"dollar_stack"}, 0.5, 1.0, true};
   c["put_money_in_safe"] = put_money_in_safe;
 
+  // wipe_desk.yaml: the sponge is manipulated (no receiver): the colour and texture (plane
+  // mapping) of sponge_visual, here the sponge's one box; sponge and sponge_visual scaled by one
+  // draw in [0.75, 1.25] (here the sponge body, its sensor with it); its friction in [0.75, 1] and
+  // its mass in [1, 5] kg; two distractors.
+  TaskFactors wipe_desk;
+  wipe_desk.mo_color = {{"sponge"}, false};
+  wipe_desk.mo_texture = {{"sponge"}, false};
+  wipe_desk.mo_size = {{"sponge"}, 0.75, 1.25, true};
+  wipe_desk.friction = {{"sponge"}, 0.75, 1.0, true};
+  wipe_desk.mass = {{"sponge"}, 1.0, 5.0, false};
+  c["wipe_desk"] = wipe_desk;
+
   for (auto& [name, f] : c) {
     f.task = name;
     f.from_colosseum = true;

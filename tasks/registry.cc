@@ -42,6 +42,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(close_laptop_lid) \
   X(turn_oven_on) \
   X(close_box) \
+  X(wipe_desk) \
   X(straighten_rope) \
   /* end of the task list */
 // clang-format on
