@@ -44,6 +44,9 @@ void ShowTask(const std::string& name) {
     (std::count(implemented.begin(), implemented.end(), f) ? applied : missing).push_back(f);
   }
   std::printf("  perturbation factors: %s\n", Join(applied, ", ").c_str());
+  if (!factors.only_in_all.empty()) {
+    std::printf("  applied only inside All (as COLOSSEUM does): %s\n", Join(factors.only_in_all, ", ").c_str());
+  }
   if (!missing.empty()) std::printf("  not implemented yet: %s\n", Join(missing, ", ").c_str());
   for (int v = 0; v < task->variation_count(); ++v) {
     std::printf("variation %d:\n", v);

@@ -37,8 +37,8 @@ std::vector<std::string> ImplementedFactors() {
 }
 
 bool AddsToScene(const std::vector<std::string>& factors, const tasks::Task& task) {
-  const std::vector<std::string> applicable = ApplicableFactors(FactorsOf(task));
-  const bool distractors = std::find(applicable.begin(), applicable.end(), "Distractor") != applicable.end();
+  const std::vector<std::string> in_all = AllSettingFactors(FactorsOf(task));
+  const bool distractors = std::find(in_all.begin(), in_all.end(), "Distractor") != in_all.end();
   for (const std::string& f : factors) {
     if (f == "Distractor" || (f == "All" && distractors)) return true;
   }
@@ -46,10 +46,11 @@ bool AddsToScene(const std::vector<std::string>& factors, const tasks::Task& tas
 }
 
 bool FactorsApply(const std::vector<std::string>& factors, const tasks::Task& task) {
-  const std::vector<std::string> applicable = ApplicableFactors(FactorsOf(task));
+  const TaskFactors config = FactorsOf(task);
+  const std::vector<std::string> applicable = ApplicableFactors(config);
   for (const std::string& f : factors) {
-    const bool applies =
-        f == "All" ? !applicable.empty() : std::find(applicable.begin(), applicable.end(), f) != applicable.end();
+    const bool applies = f == "All" ? !AllSettingFactors(config).empty()
+                                    : std::find(applicable.begin(), applicable.end(), f) != applicable.end();
     if (!applies) return false;
   }
   return true;
@@ -63,7 +64,13 @@ std::vector<std::shared_ptr<const tasks::SceneModifier>> MakeModifiers(const std
   std::vector<std::string> wanted;
   for (const std::string& f : factors) {
     if (f == "All") {
-      wanted.insert(wanted.end(), applicable.begin(), applicable.end());
+      const std::vector<std::string> in_all = AllSettingFactors(config);
+      wanted.insert(wanted.end(), in_all.begin(), in_all.end());
+    } else if (std::find(config.only_in_all.begin(), config.only_in_all.end(), f) != config.only_in_all.end()) {
+      throw std::invalid_argument("factor " + f + " applies to task " + task.name() +
+                                  " only inside All, as in COLOSSEUM (its own setting is off there); factors that "
+                                  "apply on their own: " +
+                                  JoinNames(applicable));
     } else if (std::find(applicable.begin(), applicable.end(), f) == applicable.end()) {
       throw std::invalid_argument("factor " + f + " does not apply to task " + task.name() +
                                   " (it has no objects for it); factors that apply: " + JoinNames(applicable));

@@ -43,7 +43,7 @@ void RegisterFactor(const std::string& name, FactorFactory factory);
 std::vector<std::string> ImplementedFactors();
 
 // The scene modifiers for a canonical factor list (ParseFactors) on a task: "All" expands to the
-// factors that apply to the task (ApplicableFactors). Throws std::invalid_argument, in one line,
+// factors COLOSSEUM's All turns on for the task (AllSettingFactors). Throws std::invalid_argument, in one line,
 // for a factor that does not apply to the task (it has no such objects: COLOSSEUM does not run
 // that setting for it either), naming those that do, and for factors not implemented yet, so
 // that a perturbed evaluation never silently runs unperturbed.

@@ -1,6 +1,8 @@
 #include "perturbations/task_factors.h"
 
+#include <algorithm>
 #include <map>
+#include <stdexcept>
 
 #include "perturbations/factors.h"
 
@@ -34,13 +36,32 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   // close_box.yaml: the box is manipulated (no receiver): one colour each for box_base and
   // box_lid; box_base scaled in [0.75, 1.15], here with the lid on it (the lid is its child, as
   // in COLOSSEUM, where box_base is the model that holds the joint and the lid); two distractors.
-  // The yaml's texture of box_base and box_lid is left out: its index is off in the strategy json,
-  // so COLOSSEUM runs it only inside All, which has no such factor here (and COLOSSEUM skips
-  // box_base, a compound shape, so it would only texture the lid). No friction or mass factor.
+  // The yaml's texture of box_base and box_lid (plane mapping) has its index off in the strategy
+  // json, so COLOSSEUM applies it only inside All; there it textures only the lid (box_base is a
+  // compound shape, which its texture code skips). No friction or mass factor.
   TaskFactors close_box;
   close_box.mo_color = {{"box_base", "box_lid"}, false};
+  close_box.mo_texture = {{"box_lid"}, false};
   close_box.mo_size = {{"box_base"}, 0.75, 1.15, false};
+  close_box.only_in_all = {"MO_Texture"};
   c["close_box"] = close_box;
+
+  // basketball_in_hoop.yaml: the ball is manipulated, the hoop receives: one colour each for the
+  // ball and basket_ball_hoop_visual (here the hoop body); the ball's texture (COLOSSEUM's sphere
+  // mapping, here cube mapping, the nearest there is) and the hoop's (plane mapping; its index is
+  // off in the strategy json, so only inside All); the ball scaled in [0.75, 1.25], the hoop
+  // (basket_ball_hoop_respondable) in [0.75, 1.15]; two distractor factors of two objects each.
+  // No friction or mass factor.
+  TaskFactors basketball_in_hoop;
+  basketball_in_hoop.mo_color = {{"ball"}, false};
+  basketball_in_hoop.ro_color = {{"basket_ball_hoop"}, false};
+  basketball_in_hoop.mo_texture = {{"ball"}, false, sim::TextureMapping::kCube, 1.0};
+  basketball_in_hoop.ro_texture = {{"basket_ball_hoop"}, false};
+  basketball_in_hoop.mo_size = {{"ball"}, 0.75, 1.25, false};
+  basketball_in_hoop.ro_size = {{"basket_ball_hoop"}, 0.75, 1.15, false};
+  basketball_in_hoop.distractors = 4;
+  basketball_in_hoop.only_in_all = {"RO_Texture"};
+  c["basketball_in_hoop"] = basketball_in_hoop;
 
   // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
   // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
@@ -187,7 +208,7 @@ TaskFactors FactorsOf(const tasks::Task& task) {
   return f;
 }
 
-std::vector<std::string> ApplicableFactors(const TaskFactors& f) {
+std::vector<std::string> AllSettingFactors(const TaskFactors& f) {
   const std::map<std::string, bool> applies = {
       {"MO_Color", !f.mo_color.bodies.empty()},
       {"RO_Color", !f.ro_color.bodies.empty()},
@@ -208,6 +229,20 @@ std::vector<std::string> ApplicableFactors(const TaskFactors& f) {
   for (const std::string& name : FactorNames()) {
     if (auto it = applies.find(name); it != applies.end() && it->second) out.push_back(name);
   }
+  for (const std::string& name : f.only_in_all) {
+    if (std::find(out.begin(), out.end(), name) == out.end()) {
+      throw std::logic_error("task " + f.task + ": factor " + name +
+                             " is marked as applied only inside All but has no targets");
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> ApplicableFactors(const TaskFactors& f) {
+  std::vector<std::string> out = AllSettingFactors(f);
+  std::erase_if(out, [&](const std::string& name) {
+    return std::find(f.only_in_all.begin(), f.only_in_all.end(), name) != f.only_in_all.end();
+  });
   return out;
 }
 

@@ -47,6 +47,10 @@ struct TaskFactors {
   bool mass_relative = false;
   int distractors = 2;      // objects per episode (0: the task has no distractor factor)
   bool camera_pose = true;  // every task but get_ice_from_fridge in COLOSSEUM
+  // Factors (FactorNames() spelling) that COLOSSEUM applies only inside All: its yaml has the
+  // factor but the strategy json leaves the factor's own setting off, so no run perturbs by it
+  // alone (close_box's lid texture, for one). They need targets like any other factor.
+  std::vector<std::string> only_in_all;
 };
 
 // COLOSSEUM's defaults for a task it does not cover.
@@ -56,9 +60,13 @@ inline constexpr std::array<double, 2> kDefaultRelativeMassRange = {0.5, 2};  //
 
 TaskFactors FactorsOf(const tasks::Task& task);
 
-// The factors (FactorNames() order, without "All") that change something in the task: those with
-// targets, the scene-wide ones, and the distractors where it has any. COLOSSEUM's "All" turns on
-// exactly these.
+// The factors (FactorNames() order, without "All") that change something in the task on their
+// own: those with targets, the scene-wide ones, and the distractors where it has any, less those
+// COLOSSEUM runs only inside All (TaskFactors::only_in_all).
 std::vector<std::string> ApplicableFactors(const TaskFactors& factors);
+
+// The factors COLOSSEUM's "All" turns on for the task: ApplicableFactors plus the only_in_all
+// ones, in FactorNames() order.
+std::vector<std::string> AllSettingFactors(const TaskFactors& factors);
 
 }  // namespace mjbench::perturbations

@@ -371,6 +371,29 @@ TEST(TaskFactorsTest, ColosseumsTargetsForItsTasksAndDeclaredObjectsForTheOthers
   EXPECT_TRUE(jar.mass_relative);
 }
 
+// close_box's lid texture is in COLOSSEUM's yaml, but its own setting is off in the strategy
+// json: it perturbs the scene inside All and is no setting of its own.
+TEST(TaskFactorsTest, AFactorColosseumRunsOnlyInsideAllIsPartOfAllAndNoSettingOfItsOwn) {
+  const auto box = tasks::MakeTask("close_box");
+  const TaskFactors factors = FactorsOf(*box);
+  const std::vector<std::string> alone = ApplicableFactors(factors), in_all = AllSettingFactors(factors);
+  EXPECT_EQ(std::count(alone.begin(), alone.end(), "MO_Texture"), 0);
+  EXPECT_EQ(std::count(in_all.begin(), in_all.end(), "MO_Texture"), 1);
+  EXPECT_EQ(in_all.size(), alone.size() + 1);
+  EXPECT_FALSE(FactorsApply({"MO_Texture"}, *box));
+  EXPECT_TRUE(FactorsApply({"All"}, *box));
+  std::string error;
+  try {
+    MakeModifiers({"MO_Texture"}, *box);
+  } catch (const std::invalid_argument& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("MO_Texture applies to task close_box only inside All"), std::string::npos) << error;
+  Perturbed all("close_box", {"All"});
+  EXPECT_EQ(all.world.episode().applied.count("MO_Texture"), 1u);
+  EXPECT_EQ(all.world.episode().applied.at("MO_Texture").count("box_lid"), 1u);
+}
+
 // Every registered task's targets are bodies of its scene, and every factor that applies to it
 // and is implemented sets its episode up.
 TEST(TaskFactorsTest, EveryRegisteredTaskTakesEveryImplementedFactorThatAppliesToIt) {
