@@ -44,6 +44,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(close_box) \
   X(wipe_desk) \
   X(straighten_rope) \
+  X(basketball_in_hoop) \
   /* end of the task list */
 // clang-format on
 
