@@ -244,7 +244,12 @@ ActionResult ActionExecutor::Execute(sim::Simulation& sim, const KeyframeAction&
       sim::GripperOptions gripper_options = options_.gripper;
       gripper_options.steps_per_tick = options_.tracking.control_interval_steps;
       sim::Gripper gripper(sim, gripper_options);
-      if (a.gripper_open != gripper.IsOpen()) {
+      // RLBench reads the discrete gripper as open when its fingers are nearly fully apart; so do
+      // we, except that fingers held apart by an object they grasp are closed on it: an object
+      // nearly as wide as the opening (a ball scaled up by COLOSSEUM's MO_Size) is let go when an
+      // action opens the gripper, where RLBench's reading keeps it in the hand.
+      const bool open = gripper.IsOpen() && gripper.NothingGrasped();
+      if (a.gripper_open != open) {
         r.stopped_early = a.gripper_open ? gripper.Open(callback) : gripper.Close(callback);
       }
     }

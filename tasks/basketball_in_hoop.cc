@@ -49,10 +49,10 @@
 // - RLBench drops the task base anywhere on its workspace and retries placements the arm cannot
 //   reach; here the base is drawn in front of the robot, and a placement whose ball or waypoint3
 //   is out of comfortable reach is drawn again.
-// - Not a difference of the task but of the platform's gripper: a ball scaled above 1.2 by MO_Size
-//   (7.2 cm) holds the fingers wider than 90% of their 8 cm opening, which the gripper reads as
-//   open (sim::GripperOptions::open_fraction), so the expert's last keyframe (open) changes
-//   nothing and the ball stays in the hand (1 of 25 MO_Size test episodes, scale 1.23).
+// - A ball scaled above 1.2 by MO_Size (7.2 cm) holds the fingers wider than 90% of their 8 cm
+//   opening, which RLBench's discrete gripper reads as open, so that its open action would change
+//   nothing and the ball would stay in the hand; the planner reads a gripper that holds something
+//   as closed (planner/action.cc), so the expert's last keyframe lets it go.
 #include <algorithm>
 #include <array>
 #include <cmath>

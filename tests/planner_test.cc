@@ -288,6 +288,33 @@ TEST(PlannerTest, GraspLiftAndDropBox) {
   EXPECT_LT((landed - box_at).head<2>().norm(), 0.03);
 }
 
+// A box almost as wide as the opening holds the fingers apart beyond the "open" reading; opening
+// lets it go all the same.
+TEST(PlannerTest, OpeningReleasesAnObjectThatHoldsTheFingersNearlyOpen) {
+  const double half = 0.0385;  // 7.7 cm across: the fingers stop above 90% of their 8 cm
+  const Vec3 box_at(0.35, 0.1, sim::TableGeometry::kTopZ + half);
+  auto scene = BuildScene({FreeBox("box", box_at, Vec3::Constant(half), 0.1)}, {"box"});
+  const int box = scene->BodyId("box");
+  sim::Simulation sim(*scene);
+  sim::Gripper gripper(sim);
+  gripper.ReleaseAll();
+  ActionExecutor executor(*scene);
+  auto run = [&](const Vec3& p, bool open, bool ignore) {
+    const ActionResult r = executor.Execute(sim, Action(p, kDown, open, ignore));
+    EXPECT_TRUE(r.ok()) << ActionStatusName(r.status) << ": " << r.message;
+  };
+  run(box_at + Vec3(0, 0, 0.15), true, false);
+  run(box_at, true, true);
+  run(box_at, false, true);
+  ASSERT_TRUE(gripper.Grasped(box));
+  EXPECT_TRUE(gripper.IsOpen()) << "the box should hold the fingers above the open reading: " << sim.FingerOpening();
+  run(box_at + Vec3(0, 0, 0.15), false, false);
+  EXPECT_TRUE(gripper.Grasped(box));
+  run(box_at + Vec3(0, 0, 0.15), true, false);
+  EXPECT_TRUE(gripper.NothingGrasped());
+  EXPECT_NEAR(sim.BodyPose(box).position.z(), box_at.z(), 0.01) << "the released box should rest on the table";
+}
+
 // Only graspable bodies between the finger pads are attached.
 TEST(PlannerTest, GripperAttachesOnlyWhatIsBetweenThePads) {
   const double half = 0.025;
