@@ -6,8 +6,8 @@
 // between them, before the task places its own objects, which may then land on them. Here they
 // are placed after the task's set-up, in the region where RLBench's tasks place their objects
 // (sim::SpawnRegion), so that none overlaps a task object (5 cm apart, as from each other) or
-// stands within a hand's half width of a position the expert's keyframes move the hand to. The
-// arm's links are kept clear by the reset's reachability check, which counts distractors as
+// stands within a hand's half width of a position the expert's keyframes move the hand to, nor
+// on the robot's base. The arm's links are kept clear by the reset's reachability check, which counts distractors as
 // obstacles (ExpertObstacles): a placement where every IK solution of a keyframe puts a link into
 // one is drawn again. A draw that finds no free spot in kTries asks for another placement of the
 // task (tasks::PlacementError), as any failed placement does.
@@ -144,17 +144,21 @@ class Distractor : public Factor {
   }
 
  private:
-  // Where the task's objects stand: every geom of a body that is not the room, the table, the
-  // robot or a distractor, as a circle of its bounding radius about its centre.
+  // Where the task's objects and the robot's foot stand: every geom of a body that is not the
+  // room, the table or a distractor, as a circle of its bounding radius about its centre; of the
+  // robot's links only those that reach down to where a distractor stands (its base, in the home
+  // pose: one set down over its edge rested tilted on it and slid off, into a task's objects).
   std::vector<Circle> TaskObjects(const sim::Scene& scene, const mjData* d) const {
     const mjModel* m = scene.model();
-    std::set<int> skip(scene.robot().link_bodies.begin(), scene.robot().link_bodies.end());
-    skip.insert(0);
+    const std::set<int> robot(scene.robot().link_bodies.begin(), scene.robot().link_bodies.end());
+    std::set<int> skip = {0};
     for (const char* fixed : {"room", "table"}) skip.insert(scene.BodyId(fixed));
     for (int slot = 0; slot < SlotCount(); ++slot) skip.insert(scene.BodyId(DistractorBody(slot)));
     std::vector<Circle> out;
     for (int g = 0; g < m->ngeom; ++g) {
       if (skip.count(m->geom_bodyid[g]) != 0 || m->geom_type[g] == mjGEOM_PLANE) continue;
+      const bool above_distractors = d->geom_xpos[3 * g + 2] - m->geom_rbound[g] > sim::TableGeometry::kTopZ + kTallest;
+      if (robot.count(m->geom_bodyid[g]) != 0 && above_distractors) continue;
       out.push_back({d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], m->geom_rbound[g]});
     }
     return out;

@@ -66,9 +66,14 @@ std::vector<DistractorObject> MakeCatalogue() {
        0.029,
        {{GeomType::kEllipsoid, Vec3(0.034, 0.026, 0.026), Vec3(0, 0, 0.026), Quat::Identity(), kYellow}}},
       {"peach", 0.033, {Ball(0.029, {0.95, 0.60, 0.40, 1})}},
-      {"pear", 0.049, {Egg(0.03, 0.03, 0.035, kGreen), Ball(0.021, kGreen, 0.055)}},
+      // Lying on its side, as a pear comes to rest: stood on its end (taller than wide) it toppled.
+      {"pear",
+       0.049,
+       {Egg(0.035, 0.03, 0.03, kGreen),
+        {GeomType::kSphere, Vec3(0.021, 0, 0), Vec3(0.04, 0, 0.021), Quat::Identity(), kGreen}}},
       {"plum", 0.025, {Ball(0.026, {0.40, 0.10, 0.35, 1})}},
-      {"strawberry", 0.018, {Egg(0.022, 0.022, 0.027, {0.85, 0.10, 0.15, 1})}},
+      // Wider than tall, so that it sits on its bottom (a taller one toppled).
+      {"strawberry", 0.018, {Egg(0.024, 0.024, 0.021, {0.85, 0.10, 0.15, 1})}},
       {"tennis_ball", 0.058, {Ball(0.0325, {0.80, 0.90, 0.20, 1})}},
       {"baseball", 0.148, {Ball(0.037, kWhite)}},
       {"softball", 0.191, {Ball(0.048, {0.90, 0.90, 0.40, 1})}},
@@ -82,7 +87,8 @@ std::vector<DistractorObject> MakeCatalogue() {
         {GeomType::kBox, Vec3(0.015, 0.05, 0.02), Vec3(0.11, 0, 0.02), Quat::Identity(), kBlack}}},
       {"flat_screwdriver",
        0.098,
-       {Rod(GeomType::kCylinder, 0.015, 0.045, kYellow), Rod(GeomType::kCylinder, 0.004, 0.05, kSilver, 0.095)}},
+       // Capsules: a cylinder lying on the table gets one contact point in MuJoCo 2.2 and crept.
+       {Rod(GeomType::kCapsule, 0.015, 0.03, kYellow), Rod(GeomType::kCapsule, 0.004, 0.046, kSilver, 0.095)}},
       {"scissors", 0.082, {Box(0.07, 0.012, 0.004, kSilver), Box(0.03, 0.03, 0.006, {0.20, 0.30, 0.80, 1}, 0, -0.095)}},
       {"spatula",
        0.052,
@@ -119,10 +125,39 @@ Vec3 PartHalf(const DistractorPart& p) {
   }
 }
 
+// A can standing on the table touches it through a hidden box foot, not its own end face: in
+// MuJoCo 2.2 a cylinder on a box gets one contact point from the general convex collider, a
+// bogus one as deep as 2 cm for a flat one, which walks around the rim, so that a bowl wandered
+// 40 cm in its first half second and knocked a task's objects over. The foot, the square inside
+// the can's end face, 2 mm thick, reaches 0.5 mm below it (the object is raised by as much), so
+// the can's own face never meets the table; a box on a box rests on four contacts.
+constexpr double kFootThickness = 0.002, kFootBelow = 0.0005;
+
+std::vector<DistractorObject> WithFeet(std::vector<DistractorObject> objects) {
+  for (DistractorObject& object : objects) {
+    std::vector<DistractorPart> feet;
+    for (const DistractorPart& p : object.parts) {
+      const bool upright = p.quat.isApprox(Quat::Identity());
+      const bool on_table = std::abs(p.pos.z() - p.size.y()) < 1e-9;
+      if (p.type != GeomType::kCylinder || !upright || !on_table) continue;
+      const double half = p.size.x() * M_SQRT1_2;
+      feet.push_back({GeomType::kBox,
+                      Vec3(half, half, kFootThickness / 2),
+                      Vec3(p.pos.x(), p.pos.y(), kFootThickness / 2),
+                      Quat::Identity(),
+                      {0, 0, 0, 0}});
+    }
+    if (feet.empty()) continue;
+    for (DistractorPart& p : object.parts) p.pos.z() += kFootBelow;
+    object.parts.insert(object.parts.end(), feet.begin(), feet.end());
+  }
+  return objects;
+}
+
 }  // namespace
 
 const std::vector<DistractorObject>& DistractorObjects() {
-  static const std::vector<DistractorObject> objects = MakeCatalogue();
+  static const std::vector<DistractorObject> objects = WithFeet(MakeCatalogue());
   return objects;
 }
 

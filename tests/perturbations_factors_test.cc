@@ -515,6 +515,30 @@ TEST(DistractorTest, ObjectsRestOnTheTableClearOfTheTaskAndOfTheExpertsPath) {
   EXPECT_EQ(with.world.episode().applied.at("Distractor"), first);
 }
 
+// Every catalogue object stays where it was put for two seconds of physics with the arm at rest:
+// a distractor that rocks, rolls, topples or is launched by its contacts knocks the task's objects
+// over (a bowl did, in one of wipe_desk's test episodes). Before the fix, 8 of the 37 moved here:
+// the cans on one bogus contact, a pear and a strawberry toppling, a screwdriver of lying
+// cylinders creeping, scissors set down over the robot's base, and a baseball they hit.
+TEST(DistractorTest, EveryCatalogueObjectStaysWhereItWasPut) {
+  tasks::TaskWorld world(tasks::MakeTask("reach_target"), With("reach_target", {"Distractor"}));
+  std::map<std::string, double> worst;  // object -> largest drift seen
+  for (int k = 0; k < 120 && worst.size() < DistractorObjects().size(); ++k) {
+    world.Reset(kVariation, Seed("reach_target", k));
+    const auto& applied = world.episode().applied.at("Distractor");
+    world.sim().Step(1000);  // 2 s at the 2 ms step
+    const mjData* d = world.sim().data();
+    for (const auto& [body_name, v] : applied) {
+      const std::string& object = DistractorObjects().at(static_cast<size_t>(v[0])).name;
+      const int body = world.scene().BodyId(body_name);
+      const double drift = std::hypot(d->xpos[3 * body] - v[1], d->xpos[3 * body + 1] - v[2]);
+      worst[object] = std::max(worst[object], drift);
+    }
+  }
+  EXPECT_EQ(worst.size(), DistractorObjects().size());
+  for (const auto& [object, drift] : worst) EXPECT_LT(drift, 0.005) << object;
+}
+
 // open_drawer's test episodes where a distractor stood where every IK solution of the approach
 // put the arm's forearm (Distractor 4; All 15 and 20), or in the way of the straight move to the
 // handle (All 8). Placement now keeps clear of the wrist behind a side grasp, and the reset draws
