@@ -66,8 +66,9 @@ TEST(WipeDeskTest, TheSensorTakesTheSpotsUnderTheSpongeAndNoOthers) {
   EXPECT_LT(e.BodyPose(Spot(0)).position.z(), sim::TableGeometry::kTopZ - 0.9);
   // Lifted 1 cm, the sponge's sensor (1.5 mm below its underside, 8 mm deep) is clear of the dirt.
   world.Reset(0, EpisodeSeed("wipe_desk", Split::kTest, 0));
-  e.PlaceFree("sponge", e.ToWorld(middle + sim::Vec3(0, 0, 0.026385)), e.ToWorld(sim::Quat::Identity()));
-  e.PlaceStatic(Spot(0), sensor + sim::Vec3(0, 0, 0.001), sim::Quat::Identity());
+  Episode& lifted = world.episode();  // a reset makes a new episode
+  lifted.PlaceFree("sponge", lifted.ToWorld(middle + sim::Vec3(0, 0, 0.026385)), lifted.ToWorld(sim::Quat::Identity()));
+  lifted.PlaceStatic(Spot(0), sensor + sim::Vec3(0, 0, 0.001), sim::Quat::Identity());
   world.sim().Forward();
   for (int tick = 0; tick < 3; ++tick) world.task().Tick(world.episode());
   EXPECT_TRUE(OnDesk(world, 0));
