@@ -6,16 +6,14 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include <dlfcn.h>
-
 #include <filesystem>
-#include <mutex>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "benchmark/video_encoder.h"
 #include "sim/image_io.h"
+#include "sim/plugin_module.h"
 
 namespace mjbench::benchmark {
 namespace {
@@ -72,27 +70,9 @@ std::vector<std::string> Wrap(const std::string& text, int width, int lines) {
 // The encoder module (video_encoder.h), loaded once, the first time a video is opened; it stays
 // loaded for the life of the process (OpenCV's FFmpeg stack does not unload cleanly).
 const MjbenchVideoEncoderApi& VideoEncoder() {
-  static const MjbenchVideoEncoderApi* api = nullptr;
-  static std::string error;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    void* module = ::dlopen(MJBENCH_VIDEO_ENCODER_MODULE, RTLD_NOW | RTLD_LOCAL);
-    if (!module) {
-      const char* why = ::dlerror();
-      error = std::string("cannot load the video encoder module: ") + (why ? why : MJBENCH_VIDEO_ENCODER_MODULE);
-      return;
-    }
-    using Entry = const MjbenchVideoEncoderApi* (*)();
-    const auto entry = reinterpret_cast<Entry>(::dlsym(module, "mjbench_video_encoder_api"));
-    if (!entry || !entry() || entry()->version != kMjbenchVideoEncoderVersion) {
-      error = std::string("the video encoder module ") + MJBENCH_VIDEO_ENCODER_MODULE +
-              " is not this build's (rebuild the target mjbench_video_encoder)";
-      return;
-    }
-    api = entry();
-  });
-  if (!api) throw std::runtime_error(error);
-  return *api;
+  return sim::LoadPluginModule<MjbenchVideoEncoderApi>(MJBENCH_VIDEO_ENCODER_MODULE, "mjbench_video_encoder_api",
+                                                       kMjbenchVideoEncoderVersion, "the video encoder module",
+                                                       "mjbench_video_encoder");
 }
 
 }  // namespace
