@@ -22,6 +22,7 @@
 #include "policy/flow2act/config.h"
 #include "policy/flow2act/trainer.h"
 #include "tests/cli_run.h"
+#include "tests/flow2act_test_util.h"
 
 namespace mjbench::flow2act {
 namespace {
@@ -30,39 +31,17 @@ namespace fs = std::filesystem;
 using testing::Mjbench;
 using testing::Shell;
 
-std::string TempDir(const std::string& name) {
-  const std::string dir =
-      fs::temp_directory_path().string() + "/mjbench_flow2act_ddp_" + name + "_" + std::to_string(getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string TempDir(const std::string& name) { return test_util::FreshTempDir("mjbench_flow2act_ddp", name); }
 
 // A small network with every part (scratch CNN, point encoder, text, SSD, heads), batch 16, the switch to
 // DRS inside the run, augmentation on: every per-sample draw the trainer makes is exercised.
 Flow2ActConfig TinyConfig() {
-  Flow2ActConfig c;
-  c.name = "tiny_ddp";
-  c.model.scratch_channels = {8, 16, 16, 32};
-  c.model.d_model = 64;
-  c.model.fusion.layers = 1;
-  c.model.fusion.d_state = 16;
-  c.model.fusion.headdim = 32;
-  c.model.fusion.chunk = 32;
-  c.model.fusion.heads = 2;
-  c.model.points = 512;
-  c.model.geo_tokens = 16;
-  c.model.group_size = 8;
-  c.model.text_max_tokens = 8;
-  c.model.head_hidden = 128;
+  Flow2ActConfig c = test_util::TinyConfig("tiny_ddp");
   c.model.curriculum_fraction = 0.5;
   c.train.steps = 4;
   c.train.batch = 16;
-  c.train.lr = 1e-3;
   c.train.warmup = 1;
   c.train.loader_threads = 1;
-  c.train.log_every = 1;
-  c.train.checkpoint_every = 1000;
   return c;
 }
 

@@ -22,6 +22,7 @@
 #include "tasks/demo.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
+#include "tests/flow2act_test_util.h"
 
 namespace mjbench::flow2act {
 namespace {
@@ -29,36 +30,14 @@ namespace {
 namespace fs = std::filesystem;
 using torch::indexing::Slice;
 
-std::string TempDir(const std::string& name) {
-  const std::string dir =
-      fs::temp_directory_path().string() + "/mjbench_flow2act_" + name + "_" + std::to_string(getpid());
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string TempDir(const std::string& name) { return test_util::FreshTempDir("mjbench_flow2act", name); }
 
 // A small network that still has every part (scratch CNN, point encoder, text, SSD, heads).
 Flow2ActConfig TinyConfig() {
-  Flow2ActConfig c;
-  c.name = "tiny";
-  c.model.scratch_channels = {8, 16, 16, 32};
-  c.model.d_model = 64;
-  c.model.fusion.layers = 1;
-  c.model.fusion.d_state = 16;
-  c.model.fusion.headdim = 32;
-  c.model.fusion.chunk = 32;
-  c.model.fusion.heads = 2;
-  c.model.points = 512;
-  c.model.geo_tokens = 16;
-  c.model.group_size = 8;
-  c.model.text_max_tokens = 8;
-  c.model.head_hidden = 128;
+  Flow2ActConfig c = test_util::TinyConfig("tiny");
   c.train.batch = 8;
-  c.train.lr = 1e-3;
   c.train.warmup = 20;
   c.train.loader_threads = 0;
-  c.train.log_every = 1;
-  c.train.checkpoint_every = 1000;
   return c;
 }
 
