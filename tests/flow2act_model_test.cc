@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include "policy/flow2act/trainer.h"
 #include "policy/registry.h"
 #include "sim/renderer.h"
+#include "sim/scene.h"
 #include "tasks/demo.h"
 #include "tasks/registry.h"
 #include "tasks/task_world.h"
@@ -127,13 +130,18 @@ TEST(Flow2ActDrs, RadiusFollowsTheScheduleAndTheCurriculumSwitches) {
   ModelConfig m;
   m.drs_r0 = 1.2;
   m.drs_r_min = 0.3;
-  m.drs_global_above = 0.9;
   m.curriculum_fraction = 0.25;
-  for (double t : {0.0, 0.3, 0.5, 0.9}) {
+  ASSERT_FALSE(m.drs_global_at_high_noise);  // the paper's Eq. 17 by default
+  for (double t : {0.0, 0.3, 0.5, 0.9, 0.95, 1.0}) {
     const double i = 1 - t;  // normalised step from noise to data
     EXPECT_NEAR(DrsRadius(m, t, true), (1 - i) * (1.2 - 0.3) + 0.3, 1e-12) << t;
   }
-  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.95, true)));  // near pure noise: global
+  EXPECT_DOUBLE_EQ(DrsRadius(m, 1.0, true), 1.2);  // a one-step policy's only evaluation crops with r0
+  m.drs_global_at_high_noise = true;               // FlowRAM's rule: global near pure noise
+  m.drs_global_above = 0.9;
+  EXPECT_TRUE(std::isinf(DrsRadius(m, 0.95, true)));
+  EXPECT_TRUE(std::isinf(DrsRadius(m, 1.0, true)));
+  EXPECT_NEAR(DrsRadius(m, 0.9, true), 0.9 * 0.9 + 0.3, 1e-12);
   EXPECT_TRUE(std::isinf(DrsRadius(m, 0.2, false)));  // phase I: global
   EXPECT_FALSE(DrsActiveAtStep(m, 249, 1000));
   EXPECT_TRUE(DrsActiveAtStep(m, 250, 1000));
@@ -144,10 +152,30 @@ TEST(Flow2ActDrs, RadiusFollowsTheScheduleAndTheCurriculumSwitches) {
   EXPECT_TRUE(std::isinf(DrsRadius(m, 0.1, true)));
 }
 
+TEST(Flow2ActDrs, ConfigsFromBeforeTheGlobalRuleSwitchKeepFlowRamsRule) {
+  const auto model_of = [](const std::string& model_json) {
+    return ConfigFromJson(nlohmann::json::parse(R"({"name": "x", "model": )" + model_json + "}")).model;
+  };
+  EXPECT_FALSE(model_of("{}").drs_global_at_high_noise);
+  EXPECT_TRUE(model_of(R"({"drs_global_above": 0.9})").drs_global_at_high_noise);
+  EXPECT_FALSE(model_of(R"({"drs_global_above": 0.9, "drs_global_at_high_noise": false})").drs_global_at_high_noise);
+  Flow2ActConfig flowram;
+  flowram.model.drs_global_at_high_noise = true;
+  const ModelConfig round = model_of(ToJson(flowram)["model"].dump());  // a checkpoint's config reads back as written
+  EXPECT_TRUE(round.drs_global_at_high_noise);
+  EXPECT_FALSE(model_of(ToJson(Flow2ActConfig{})["model"].dump()).drs_global_at_high_noise);
+  EXPECT_THROW(model_of(R"({"drs_global_above": 1.5})"), std::invalid_argument);
+}
+
 // --- (b) the JVP of the full network ------------------------------------------------------------
 
-TEST(Flow2ActModel, JvpOfTheFullVelocityMatchesFiniteDifferences) {
+// Also with the levers that change what the network reads: relative spatial terms (which depend on z
+// smoothly, so the JVP must carry them) and no image tokens.
+class Flow2ActJvp : public ::testing::TestWithParam<std::pair<bool, bool>> {};
+
+TEST_P(Flow2ActJvp, JvpOfTheFullVelocityMatchesFiniteDifferences) {
   Flow2ActConfig config = TinyConfig();
+  std::tie(config.model.relative_spatial, config.model.image_tokens) = GetParam();
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
   const Checkpoint meta = NewRunMeta(config, demos, 10);
   torch::manual_seed(3);
@@ -179,6 +207,89 @@ TEST(Flow2ActModel, JvpOfTheFullVelocityMatchesFiniteDifferences) {
   const double rel = ((tangent - fd).norm() / fd.norm()).item<double>();
   EXPECT_LT(rel, 1e-6) << "JVP vs central differences, relative error";
   RecordProperty("jvp_relative_error", std::to_string(rel));
+}
+
+INSTANTIATE_TEST_SUITE_P(Flow2ActModel, Flow2ActJvp,
+                         ::testing::Values(std::make_pair(false, true), std::make_pair(true, true),
+                                           std::make_pair(false, false)));
+
+TEST(Flow2ActInputs, RemoveTableDropsTheTablePlaneFromTheCloudOnly) {
+  Flow2ActConfig config = TinyConfig();
+  const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+  const Checkpoint meta = NewRunMeta(config, demos, 10);
+  const auto lowest_and_patches = [&](bool remove_table) {
+    ModelConfig m = config.model;
+    m.remove_table = remove_table;
+    sim::Rng rng(1);
+    const Features f = Featurize(demos.samples[0], m, meta.workspace, meta.vocab, {}, rng);
+    const auto z = meta.workspace.Denormalize(f.points.index({Slice(), Slice(0, 3)})).index({Slice(), 2});
+    const double near_table = (z < sim::TableGeometry::kTopZ + 0.01).sum().item<double>();
+    return std::make_pair(near_table, f.patch_has.sum().item<double>());
+  };
+  const auto [kept, patches_kept] = lowest_and_patches(false);
+  const auto [removed, patches_removed] = lowest_and_patches(true);
+  EXPECT_GT(kept, 100) << "the front camera sees the table";
+  EXPECT_EQ(removed, 0);
+  EXPECT_EQ(patches_removed, patches_kept) << "patches keep the table's pixels";
+}
+
+// --- the binary heads read the observation, never a crop around the noise draw -------------------
+
+TEST(Flow2ActModel, BinaryLogitsDependOnTheObservationOnly) {
+  for (const std::string fusion : {"ssd", "attention"}) {
+    Flow2ActConfig config = TinyConfig();
+    config.model.fusion.kind = fusion;
+    const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+    const Checkpoint meta = NewRunMeta(config, demos, 10);
+    torch::manual_seed(5);
+    Flow2ActNet net = MakeNetwork(meta);
+    torch::NoGradGuard no_grad;
+    const Batch batch = MakeTrainBatch(demos, meta, 0);
+    const Context context = net->EncodeContext(batch, batch.backbone);
+    const int64_t B = batch.action.size(0);
+    const auto draw = [&](double t, double radius, int seed) {
+      torch::manual_seed(seed);
+      const auto z = torch::randn({B, kActionDim});
+      const auto tt = torch::full({B}, t);
+      const VelocityOutput out = net->Velocity(context, z, torch::zeros({B}), tt, std::vector<double>(B, radius));
+      return std::make_pair(out.u, net->ObservationLogits(context, out));
+    };
+    const auto [u_global, logits_global] = draw(1.0, kGlobalRadius, 1);
+    const auto [u_crop, logits_crop] = draw(0.3, 0.4, 2);  // phase II's view at t = 0.3: another noise, a crop
+    ASSERT_GT((u_global - u_crop).abs().max().item<double>(), 1e-4) << fusion << ": the two passes differ";
+    EXPECT_LT((logits_global - logits_crop).abs().max().item<double>(), 1e-6) << fusion;
+    // ...and they are a pass over the context tokens alone (for SSD read off the velocity pass itself).
+    const auto fused_context = net->ObservationLogits(context, VelocityOutput{});
+    EXPECT_LT((fused_context - logits_crop).abs().max().item<double>(), 1e-5) << fusion;
+    const VelocityOutput pass = net->Velocity(context, torch::zeros({B, kActionDim}), torch::zeros({B}),
+                                              torch::ones({B}), std::vector<double>(B, kGlobalRadius));
+    EXPECT_EQ(fusion == "ssd", pass.logits.defined()) << fusion << ": only the causal scan has them in the pass";
+  }
+}
+
+// w/o DRS differs from the full model at one-step inference: the only evaluation (t = 1) crops with r0
+// (the paper's Eq. 17); with FlowRAM's rule it is global there, and the ablation is the same network.
+TEST(Flow2ActModel, WithoutDrsDiffersFromTheFullModelAtOneStep) {
+  Flow2ActConfig config = TinyConfig();
+  const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+  const Checkpoint meta = NewRunMeta(config, demos, 10);
+  torch::manual_seed(6);
+  Flow2ActNet full = MakeNetwork(meta);
+  const Batch batch = MakeTrainBatch(demos, meta, 0);
+  const auto one_step = [&](bool drs, bool global_at_high_noise) {
+    Checkpoint m = meta;
+    m.config.model.drs = drs;
+    m.config.model.drs_global_at_high_noise = global_at_high_noise;
+    Flow2ActNet net = MakeNetwork(m);
+    torch::NoGradGuard no_grad;
+    const auto weights = full->named_parameters();
+    for (auto& p : net->named_parameters()) p.value().copy_(weights[p.key()]);
+    auto generator = at::detail::createCPUGenerator(7);
+    return SampleActions(net, batch, 1, generator).first;
+  };
+  const auto with_drs = one_step(true, false), without = one_step(false, false);
+  EXPECT_GT((with_drs - without).abs().max().item<double>(), 1e-4);
+  EXPECT_LT((one_step(true, true) - without).abs().max().item<double>(), 1e-6);
 }
 
 // --- (f) overfitting a tiny keyframe set ---------------------------------------------------------
@@ -220,8 +331,9 @@ TEST(Flow2ActTraining, OverfitsATinyKeyframeSet) {
     RecordProperty(tag + "worst_rotation_error_deg", std::to_string(worst_rot));
     std::printf("MeanFlow at %d NFE: worst position error %.4f m, rotation %.2f deg, wrong gripper %d\n", nfe,
                 worst_pos, worst_rot, wrong_open);
-    // At this budget (3000 steps of a 64-wide network) the two-step sampler fits the set (measured 0.99 cm,
-    // 1.1 deg); the single 0 -> 1 jump is still learning (11 cm, 13 deg), so it is reported, not asserted.
+    // At this budget (3000 steps of a 64-wide network) the two-step sampler fits the set (measured 0.66 cm,
+    // 0.94 deg); the single 0 -> 1 jump, whose DRS crop is a ball around the noise itself, is still learning
+    // (25 cm, 25 deg; 11 cm and 13 deg when that pass was global), so it is reported, not asserted.
     if (nfe == 2) {
       EXPECT_LT(worst_pos, 0.02);
       EXPECT_LT(worst_rot, 5.0);

@@ -79,10 +79,16 @@ void ReadModel(const json& j, const std::string& path, ModelConfig* m) {
   r.Read("points", &m->points);
   r.Read("geo_tokens", &m->geo_tokens);
   r.Read("group_size", &m->group_size);
+  r.Read("remove_table", &m->remove_table);
+  r.Read("image_tokens", &m->image_tokens);
+  r.Read("relative_spatial", &m->relative_spatial);
   r.Read("drs", &m->drs);
   r.Read("drs_r0", &m->drs_r0);
   r.Read("drs_r_min", &m->drs_r_min);
   r.Read("drs_global_above", &m->drs_global_above);
+  // Configs and checkpoints from before the switch: every one of them ran with FlowRAM's rule.
+  if (j.contains("drs_global_above") && !j.contains("drs_global_at_high_noise")) m->drs_global_at_high_noise = true;
+  r.Read("drs_global_at_high_noise", &m->drs_global_at_high_noise);
   r.Read("curriculum_fraction", &m->curriculum_fraction);
   r.Read("text_max_tokens", &m->text_max_tokens);
   r.Read("text_layers", &m->text_layers);
@@ -180,9 +186,13 @@ json ToJson(const Flow2ActConfig& c) {
         {"points", m.points},
         {"geo_tokens", m.geo_tokens},
         {"group_size", m.group_size},
+        {"remove_table", m.remove_table},
+        {"image_tokens", m.image_tokens},
+        {"relative_spatial", m.relative_spatial},
         {"drs", m.drs},
         {"drs_r0", m.drs_r0},
         {"drs_r_min", m.drs_r_min},
+        {"drs_global_at_high_noise", m.drs_global_at_high_noise},
         {"drs_global_above", m.drs_global_above},
         {"curriculum_fraction", m.curriculum_fraction},
         {"text_max_tokens", m.text_max_tokens},
@@ -260,6 +270,8 @@ void Validate(const Flow2ActConfig& c) {
   Require(m.drs_r0 >= m.drs_r_min && m.drs_r_min > 0, "model.drs_r0 >= model.drs_r_min > 0 expected (got " +
                                                           std::to_string(m.drs_r0) + ", " +
                                                           std::to_string(m.drs_r_min) + ")");
+  Require(m.drs_global_above > 0 && m.drs_global_above <= 1,
+          "model.drs_global_above = " + std::to_string(m.drs_global_above) + "; expected a noise level in (0, 1]");
   Require(m.curriculum_fraction >= 0 && m.curriculum_fraction <= 1,
           "model.curriculum_fraction = " + std::to_string(m.curriculum_fraction) + "; expected 0..1");
   Require(m.history >= 1, "model.history must be >= 1");

@@ -46,11 +46,20 @@ struct ModelConfig {
   int64_t points = 2048;    // points kept from the cameras' clouds (inside the workspace)
   int64_t geo_tokens = 64;  // farthest-point-sampled centres
   int64_t group_size = 16;  // neighbours per centre
+  // Levers beyond the paper, screened in experiments/flow2act_cpu_levers (off: the paper's model).
+  bool remove_table = false;      // drop cloud points within 1 cm of the table top (so tokens land on objects)
+  bool image_tokens = true;       // false: no semantic tokens (points and their colour only), a diagnostic
+  bool relative_spatial = false;  // SG-SSD's spatial term Phi(p - a_pos), a_pos the noisy action's position
   // Dynamic Radius Schedule, in normalised workspace units ([-1, 1]).
   bool drs = true;
   double drs_r0 = 1.2;  // FlowRAM's effective radius
   double drs_r_min = 0.3;
-  double drs_global_above = 0.9;           // noise level t above which the view stays global (FlowRAM)
+  // FlowRAM's code keeps the view global while the noise level t is above drs_global_above (0.9); the paper's
+  // Eq. 17 has no such rule. Off (the paper), a one-step policy's only evaluation, at t = 1, crops with r0; on,
+  // it is global and DRS never acts at one step. A config file written before this switch existed had the rule
+  // on, so reading one that names drs_global_above but not the switch turns it on (config.cc).
+  bool drs_global_at_high_noise = false;
+  double drs_global_above = 0.9;
   double curriculum_fraction = 2.0 / 3.0;  // phase I (global points) for this fraction of steps
   // Language and proprioception.
   int64_t text_max_tokens = 24;

@@ -14,6 +14,10 @@
 namespace mjbench::flow2act {
 namespace {
 
+// remove_table drops cloud points lower than this above the table top: the plane and its noise, while a 6 cm
+// block keeps its upper 5 cm.
+constexpr double kTableClearance = 0.01;
+
 // 6D of a rotation matrix: its first two columns (geometry.h's order).
 void Write6D(const Eigen::Matrix3d& R, float* out) {
   for (int c = 0; c < 2; ++c) {
@@ -170,6 +174,9 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
         if (!p.allFinite()) continue;
         const Eigen::Vector3d q = motion.Apply(p);
         if (!InWorkspace(q, workspace)) continue;
+        // The table plane, judged before the augmentation moves the scene. Patches keep its points (a patch's
+        // position is where its pixels are); only the cloud loses them.
+        const bool on_table = model.remove_table && p.z() < sim::TableGeometry::kTopZ + kTableClearance;
         const int64_t patch = c * patches + (v / kPatch) * grid + (u / kPatch);
         float n[3];
         for (int k = 0; k < 3; ++k) {
@@ -177,6 +184,7 @@ Features Featurize(const RawSample& sample, const ModelConfig& model, const Work
           ppos[3 * patch + k] += n[k];
         }
         ++patch_count[patch - c * patches];
+        if (on_table) continue;
         for (int k = 0; k < 3; ++k) {
           const double jittered = jitter > 0 ? q[k] + rng.Uniform(-jitter, jitter) : q[k];
           cloud.push_back(NormalizeAxis(jittered, workspace, k));

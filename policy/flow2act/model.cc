@@ -87,7 +87,9 @@ Flow2ActNetImpl::Flow2ActNetImpl(const ModelConfig& config, int64_t vocab_size, 
     : config_(config) {
   const int64_t D = config.d_model;
   const int64_t C = static_cast<int64_t>(config.cameras.size());
-  if (config.backbone == "scratch") {
+  if (!config.image_tokens) {
+    // no semantic tokens: neither encoder
+  } else if (config.backbone == "scratch") {
     scratch_ = register_module("scratch", ScratchEncoder(config.scratch_channels, D));
   } else {
     feature_proj_ = register_module("feature_proj", nn::Linear(backbone_dim, D));
@@ -131,7 +133,14 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
   const int64_t B = batch.history.size(0);
   const int64_t C = static_cast<int64_t>(config_.cameras.size());
   torch::Tensor semantic;  // [B, C * P, D]
-  if (scratch_) {
+  Batch without_images;    // image_tokens off: no patch positions either
+  const Batch* patches = &batch;
+  if (!config_.image_tokens) {
+    semantic = torch::zeros({B, C, 0, config_.d_model}, batch.history.options());
+    without_images.patch_pos = batch.patch_pos.index({Slice(), Slice(0, 0)});
+    without_images.patch_has = batch.patch_has.index({Slice(), Slice(0, 0)});
+    patches = &without_images;
+  } else if (scratch_) {
     const auto images = batch.rgb.flatten(0, 1);  // [B*C, 3, S, S]
     semantic = scratch_->forward(images).view({B, C, -1, config_.d_model});
   } else {
@@ -151,11 +160,10 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
   const auto readout = readout_.view({1, 1, -1}).expand({B, 1, config_.d_model});
 
   Context c;
-  c.semantic = semantic.size(1);
   c.tokens = torch::cat({semantic, text, history, readout}, 1);
   c.positions =
-      torch::cat({batch.patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
-  c.has = torch::cat({batch.patch_has, none(T), torch::ones({B, H}, semantic.options()), none(1)}, 1);
+      torch::cat({patches->patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
+  c.has = torch::cat({patches->patch_has, none(T), torch::ones({B, H}, semantic.options()), none(1)}, 1);
   c.points = batch.points;
   return c;
 }
@@ -169,21 +177,27 @@ VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Te
 
   const auto time = TimeEmbedding(r, t);                      // [B, D]
   const auto action = (action_proj_(z) + time).unsqueeze(1);  // [B, 1, D]
-  const int64_t S = context.semantic;
-  const auto rest = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(S, torch::indexing::None)}); };
-  const auto head = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(0, S)}); };
-  const auto tokens = torch::cat({head(context.tokens), geo, rest(context.tokens), action}, 1);
-  const auto positions =
-      torch::cat({head(context.positions), geo_pos, rest(context.positions), position.unsqueeze(1)}, 1);
-  const auto ones = torch::ones({B, geo.size(1)}, z.options());
-  const auto has = torch::cat({head(context.has), ones, rest(context.has), torch::ones({B, 1}, z.options())}, 1);
+  const auto tokens = torch::cat({context.tokens, geo, action}, 1);
+  auto positions = torch::cat({context.positions, geo_pos, position.unsqueeze(1)}, 1);
+  // relative_spatial: every spatial term is of the offset from where the noisy action is (smooth in z, so the
+  // MeanFlow JVP sees it; only the crop is piecewise constant).
+  if (config_.relative_spatial) positions = positions - position.unsqueeze(1);
+  const auto has = torch::cat({context.has, torch::ones({B, geo.size(1) + 1}, z.options())}, 1);
 
   const auto fused = fusion_->forward(tokens, positions, has);
   const int64_t L = fused.size(1);
   VelocityOutput out;
   out.u = velocity_head_->forward(torch::cat({fused.select(1, L - 1), time, z}, -1));
-  out.logits = binary_head_->forward(fused.select(1, L - 2));
+  // With relative spatial terms even the readout's predecessors depend on the noise; then the context pass.
+  if (config_.fusion.kind == "ssd" && !config_.relative_spatial)
+    out.logits = binary_head_->forward(fused.select(1, context.tokens.size(1) - 1));
   return out;
+}
+
+torch::Tensor Flow2ActNetImpl::ObservationLogits(const Context& context, const VelocityOutput& pass) {
+  if (pass.logits.defined()) return pass.logits;
+  const auto fused = fusion_->forward(context.tokens, context.positions, context.has);
+  return binary_head_->forward(fused.select(1, fused.size(1) - 1));
 }
 
 }  // namespace mjbench::flow2act

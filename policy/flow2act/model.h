@@ -3,11 +3,15 @@
 // tokens, fused by SG-SSD (or attention), read by the average-velocity head u(z, r, t | c) and two
 // binary heads (gripper open, ignore collisions).
 //
-// Token order: [semantic | geometric | text | history | readout | noisy action]. The SSD scan is
+// Token order: [semantic | text | history | readout | geometric | noisy action]. The SSD scan is
 // causal left to right, so the noisy-action token goes last: it is the only token whose state has
-// read every other one, and its output feeds the velocity head. The readout token just before it
-// has read the whole observation but not the noisy action: the binary heads read it, so open and
-// ignore-collisions do not depend on the noise draw.
+// read every other one, and its output feeds the velocity head. The readout token comes before the
+// geometric tokens: they are cropped around the noisy action's position (DRS), so a readout after them
+// would depend on the noise draw and on t, and the binary heads would be trained on views (phase II's
+// crops at the sampled t) they never see at inference. Read before them, the readout sees the images,
+// the instruction and the gripper history, the same in training and at inference. The attention
+// fusion is bidirectional, so for it the readout comes from a pass over the context tokens alone
+// (ObservationLogits).
 //
 // Split in two calls because only the second depends on (z, r, t): EncodeContext runs once per
 // observation, Velocity once per network evaluation (and inside the MeanFlow JVP). Geometric tokens
@@ -58,13 +62,14 @@ struct Context {
   torch::Tensor tokens;     // [Bt, Lc, D]: semantic, text, history, readout (geometric come later)
   torch::Tensor positions;  // [Bt, Lc, 3]
   torch::Tensor has;        // [Bt, Lc]
-  int64_t semantic = 0;     // how many of the tokens are semantic (they lead)
   torch::Tensor points;     // [Bt, N, 6] for the geometric tokens
 };
 
 struct VelocityOutput {
-  torch::Tensor u;       // [Bt, 9] average (MeanFlow) or instantaneous (flow matching) velocity
-  torch::Tensor logits;  // [Bt, 2]: gripper open, ignore collisions
+  torch::Tensor u;  // [Bt, 9] average (MeanFlow) or instantaneous (flow matching) velocity
+  // [Bt, 2] gripper open, ignore collisions, from this pass's readout where the fusion is causal (SSD):
+  // it then reads no geometric or noisy-action token. Undefined for the bidirectional attention fusion.
+  torch::Tensor logits;
 };
 
 class Flow2ActNetImpl : public torch::nn::Module {
@@ -77,6 +82,9 @@ class Flow2ActNetImpl : public torch::nn::Module {
   // z [Bt, 9], r, t [Bt]; radii[b] the DRS crop radius of sample b (kGlobalRadius: all points).
   VelocityOutput Velocity(const Context& context, const torch::Tensor& z, const torch::Tensor& r,
                           const torch::Tensor& t, const std::vector<double>& radii);
+  // The binary heads' logits [Bt, 2], which depend on the observation only: a Velocity pass's own where it
+  // has them (SSD), else a pass of the fusion over the context tokens alone (attention).
+  torch::Tensor ObservationLogits(const Context& context, const VelocityOutput& pass);
 
   const ModelConfig& config() const { return config_; }
 

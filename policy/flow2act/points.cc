@@ -94,7 +94,8 @@ PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_c
 }
 
 double DrsRadius(const ModelConfig& model, double t, bool drs_active) {
-  if (!model.drs || !drs_active || t > model.drs_global_above) return kGlobalRadius;
+  if (!model.drs || !drs_active) return kGlobalRadius;
+  if (model.drs_global_at_high_noise && t > model.drs_global_above) return kGlobalRadius;
   const double i = 1.0 - t;
   return (1.0 - i) * (model.drs_r0 - model.drs_r_min) + model.drs_r_min;
 }

@@ -41,8 +41,9 @@ PointGroups GroupPoints(const torch::Tensor& points, const torch::Tensor& crop_c
                         const std::vector<double>& radii, int64_t m, int64_t k);
 
 // The DRS radius at noise level t (t = 1 noise, 0 data): r = (1 - i)(r0 - r_min) + r_min with
-// i = 1 - t the normalised step from noise to data, global above drs_global_above, and global
-// throughout when DRS is off or, in training, during curriculum phase I.
+// i = 1 - t the normalised step from noise to data (Eq. 17: r0 at pure noise, the first and, at one
+// step, only evaluation), global throughout when DRS is off or, in training, during curriculum phase
+// I, and global above drs_global_above where drs_global_at_high_noise (FlowRAM's rule) is on.
 double DrsRadius(const ModelConfig& model, double t, bool drs_active);
 // Whether DRS is active at a training step (phase II of the curriculum) out of `total_steps`.
 bool DrsActiveAtStep(const ModelConfig& model, int64_t step, int64_t total_steps);

@@ -220,8 +220,10 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
     const torch::Tensor t = SampleFlowMatchingTimes(global, objective, generator, x.options());
     flow = FlowMatchingLossGiven(field, x, mine(noise), mine(t), objective);
   }
-  const auto open_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 0), batch.open);
-  const auto ignore_bce = torch::binary_cross_entropy_with_logits(last.logits.select(1, 1), batch.ignore_collisions);
+  // The binary heads read the observation only (model.h), as at inference: never a DRS crop at the sampled t.
+  const torch::Tensor logits = model->ObservationLogits(context, last);
+  const auto open_bce = torch::binary_cross_entropy_with_logits(logits.select(1, 0), batch.open);
+  const auto ignore_bce = torch::binary_cross_entropy_with_logits(logits.select(1, 1), batch.ignore_collisions);
   StepLoss out;
   out.total =
       flow.loss + config.objective.open_weight * open_bce + config.objective.ignore_collisions_weight * ignore_bce;
@@ -237,17 +239,17 @@ std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const 
   torch::NoGradGuard no_grad;
   const Context context = model->EncodeContext(batch, batch.backbone);
   const ModelConfig& config = model->config();
-  torch::Tensor logits;
+  VelocityOutput first;
   const VelocityField field = [&](const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t) {
     VelocityOutput out = model->Velocity(context, z, r, t, RadiiFor(config, t, /*drs_active=*/true));
-    if (!logits.defined()) logits = out.logits;
+    if (!first.u.defined()) first = out;
     return out.u;
   };
   const int64_t B = batch.action.size(0);
   const auto noise = torch::randn({B, kActionDim}, generator, torch::kFloat32);
   const auto actions =
       config.head == "meanflow" ? SampleMeanFlow(field, noise, nfe) : SampleFlowMatching(field, noise, nfe);
-  return {actions, logits};
+  return {actions, model->ObservationLogits(context, first)};
 }
 
 planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta, FrozenBackbone* backbone,
