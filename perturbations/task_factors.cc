@@ -175,6 +175,23 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   wipe_desk.mass = {{"sponge"}, 1.0, 5.0, false};
   c["wipe_desk"] = wipe_desk;
 
+  // scoop_with_spatula.yaml: the spatula is manipulated, the cube receives: the colour and texture
+  // of spatula_visual (plane mapping; here the spatula body) and of the cube (cube mapping, uv
+  // 0.1); the spatula scaled in [0.75, 1.25], the cube in [0.75, 1.5]; one distractor in each of
+  // two boundaries; one friction draw in [0.75, 1] for both; the cube's mass in [1, 5] kg. The
+  // yaml's second mass entry, the spatula's in [0.1, 1] kg, is left out: a task has one mass range
+  // here.
+  TaskFactors scoop_with_spatula;
+  scoop_with_spatula.mo_color = {{"spatula"}, false};
+  scoop_with_spatula.ro_color = {{"cube"}, false};
+  scoop_with_spatula.mo_texture = {{"spatula"}, false};
+  scoop_with_spatula.ro_texture = {{"cube"}, false, sim::TextureMapping::kCube, 0.1};
+  scoop_with_spatula.mo_size = {{"spatula"}, 0.75, 1.25, false};
+  scoop_with_spatula.ro_size = {{"cube"}, 0.75, 1.5, false};
+  scoop_with_spatula.friction = {{"cube", "spatula"}, 0.75, 1.0, true};
+  scoop_with_spatula.mass = {{"cube"}, 1.0, 5.0, false};
+  c["scoop_with_spatula"] = scoop_with_spatula;
+
   for (auto& [name, f] : c) {
     f.task = name;
     f.from_colosseum = true;
