@@ -63,6 +63,21 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   basketball_in_hoop.only_in_all = {"RO_Texture"};
   c["basketball_in_hoop"] = basketball_in_hoop;
 
+  // hockey.yaml: the stick is manipulated, the ball receives: one colour each; the ball's texture
+  // with COLOSSEUM's sphere mapping at uv 0.1 (here cube mapping, the nearest there is); the
+  // stick scaled in [0.95, 1.05], the ball in [0.75, 1.25]; two distractors; the ball's friction
+  // in [0.75, 1] and its mass in [0.1, 0.5] kg. No stick texture (its index is off in the strategy
+  // json and the yaml has no entry for it).
+  TaskFactors hockey;
+  hockey.mo_color = {{"hockey_stick"}, false};
+  hockey.ro_color = {{"hockey_ball"}, false};
+  hockey.ro_texture = {{"hockey_ball"}, false, sim::TextureMapping::kCube, 0.1};
+  hockey.mo_size = {{"hockey_stick"}, 0.95, 1.05, false};
+  hockey.ro_size = {{"hockey_ball"}, 0.75, 1.25, false};
+  hockey.friction = {{"hockey_ball"}, 0.75, 1.0, true};
+  hockey.mass = {{"hockey_ball"}, 0.1, 0.5, false};
+  c["hockey"] = hockey;
+
   // insert_onto_square_peg.yaml: the ring is manipulated, the three pillars receive it; colours
   // one draw per object (the pillars' are painted over by the task's set-up, in COLOSSEUM too);
   // the pillars' texture with cube mapping at uv 0.1; the ring's size in [1, 1.5], the pillars'

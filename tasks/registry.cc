@@ -45,6 +45,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(wipe_desk) \
   X(straighten_rope) \
   X(basketball_in_hoop) \
+  X(hockey) \
   X(scoop_with_spatula) \
   /* end of the task list */
 // clang-format on
