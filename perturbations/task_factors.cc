@@ -101,6 +101,18 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   meat_on_grill.mo_size = {{"chicken", "steak"}, 0.65, 1.15, true};
   c["meat_on_grill"] = meat_on_grill;
 
+  // move_hanger.yaml: the hanger is manipulated, the two racks receive it: one colour for the
+  // hanger (clothes_hanger_visual0) and one for each of the six rack shapes (the racks and their
+  // legs clothes_rack_sub0-3, bodies of their own here); four distractors, the most of any task.
+  // No texture, size, friction or mass factor.
+  TaskFactors move_hanger;
+  move_hanger.mo_color = {{"clothes_hanger"}, false};
+  move_hanger.ro_color = {{"clothes_rack", "clothes_rack0", "clothes_rack_sub0", "clothes_rack_sub1",
+                           "clothes_rack_sub2", "clothes_rack_sub3"},
+                          false};
+  move_hanger.distractors = 4;
+  c["move_hanger"] = move_hanger;
+
   // open_drawer.yaml: the cabinet's colour (frame, legs and the three drawers, one colour each)
   // and the frame's size in [0.75, 1]; no receiver, no texture, friction or mass factor.
   TaskFactors open_drawer;

@@ -47,6 +47,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(basketball_in_hoop) \
   X(hockey) \
   X(scoop_with_spatula) \
+  X(move_hanger) \
   /* end of the task list */
 // clang-format on
 
