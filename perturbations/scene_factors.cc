@@ -2,6 +2,7 @@
 // colour, camera poses, friction and mass. Each runs before the task's own set-up, as COLOSSEUM
 // re-randomises its factors before RLBench's init_episode; a task that colours an object for its
 // variation (the target of reach_and_drag) therefore keeps its colour, as in COLOSSEUM.
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <string>
@@ -128,7 +129,8 @@ class CameraPose : public Factor {
 // geoms' friction by taking the larger, so a coefficient below the table's 1.0 would change
 // nothing; the targets' geoms are therefore given contact priority, which makes their coefficient
 // the contact's. That is what COLOSSEUM's Bullet friction does against RLBench's surfaces of
-// friction 1 (Bullet multiplies the two).
+// friction 1 (Bullet multiplies the two). A geom the task already raised higher (hockey's ball, whose
+// stiff contacts must rule the stick's blade too) keeps its priority.
 class ObjectFriction : public Factor {
  public:
   using Factor::Factor;
@@ -142,7 +144,7 @@ class ObjectFriction : public Factor {
       for (int g : GeomsOf(scene, scene.BodyId(t.bodies[i]))) {
         if (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0) continue;  // visual only
         scene.SetGeomFriction(g, sim::Vec3(mu[i], m->geom_friction[3 * g + 1], m->geom_friction[3 * g + 2]));
-        scene.SetGeomPriority(g, 1);
+        scene.SetGeomPriority(g, std::max(1, m->geom_priority[g]));
       }
       episode.applied[name()][t.bodies[i]] = {mu[i]};
     }

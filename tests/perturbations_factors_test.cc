@@ -204,6 +204,26 @@ TEST(CameraPoseTest, MovesTheFrontAndShoulderCamerasWithinRangeAndNeverTheWrist)
   }
 }
 
+// A task's own higher contact priority survives the factor: hockey's ball (priority 2, so that its stiff
+// contacts rule the pair with the stick's blade) gets the drawn friction and keeps 2.
+TEST(ObjectPhysicsTest, FrictionKeepsAHigherPriorityTheTaskGave) {
+  Perturbed fresh("hockey");
+  Perturbed physics("hockey", {"Object_Friction"});
+  const mjModel* m = physics.world.scene().model();
+  const mjModel* f = fresh.world.scene().model();
+  const int ball = physics.world.scene().BodyId("hockey_ball");
+  const double mu = physics.world.episode().applied.at("Object_Friction").at("hockey_ball").at(0);
+  int checked = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != ball || (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0)) continue;
+    ASSERT_EQ(f->geom_priority[g], 2);
+    EXPECT_EQ(m->geom_priority[g], 2);
+    EXPECT_DOUBLE_EQ(m->geom_friction[3 * g], mu);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+}
+
 TEST(ObjectPhysicsTest, FrictionAndMassOfTheCubeOnlyWithinColosseumsRanges) {
   Perturbed fresh("reach_and_drag");
   Perturbed physics("reach_and_drag", {"Object_Friction", "Object_Mass"});
@@ -221,7 +241,7 @@ TEST(ObjectPhysicsTest, FrictionAndMassOfTheCubeOnlyWithinColosseumsRanges) {
   for (int g = 0; g < m->ngeom; ++g) {
     if (m->geom_bodyid[g] == cube && (m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0)) {
       EXPECT_DOUBLE_EQ(m->geom_friction[3 * g], mu);
-      EXPECT_EQ(m->geom_priority[g], 1);
+      EXPECT_EQ(m->geom_priority[g], std::max(1, f->geom_priority[g]));
     } else {
       EXPECT_EQ(m->geom_friction[3 * g], f->geom_friction[3 * g]) << g;
       EXPECT_EQ(m->geom_priority[g], f->geom_priority[g]) << g;
