@@ -33,6 +33,23 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   turn_oven_on.distractors = 0;
   c["turn_oven_on"] = turn_oven_on;
 
+  // get_ice_from_fridge.yaml: the cup is manipulated, the fridge receives: one colour each for
+  // cup_visual and fridge_visual (here the cup and fridge bodies); the cup's texture (plane
+  // mapping, uv 0.1); cup and cup_visual scaled by one draw in [0.75, 1.25], fridge_base in
+  // [0.75, 1.0] (here the fridge body, its tongue, sensor and nozzle with it); two distractors. The
+  // yaml's fridge texture is left out: its index is off in the strategy json, and inside All its
+  // target, fridge_visual, is a compound shape, which COLOSSEUM's texture code skips. The strategy
+  // json leaves the camera pose's own index off (the only task that does), so it acts only inside
+  // All. No friction or mass factor.
+  TaskFactors get_ice_from_fridge;
+  get_ice_from_fridge.mo_color = {{"cup"}, false};
+  get_ice_from_fridge.ro_color = {{"fridge"}, false};
+  get_ice_from_fridge.mo_texture = {{"cup"}, false, sim::TextureMapping::kPlane, 0.1};
+  get_ice_from_fridge.mo_size = {{"cup"}, 0.75, 1.25, true};
+  get_ice_from_fridge.ro_size = {{"fridge"}, 0.75, 1.0, false};
+  get_ice_from_fridge.only_in_all = {"Camera_Pose"};
+  c["get_ice_from_fridge"] = get_ice_from_fridge;
+
   // close_box.yaml: the box is manipulated (no receiver): one colour each for box_base and
   // box_lid; box_base scaled in [0.75, 1.15], here with the lid on it (the lid is its child, as
   // in COLOSSEUM, where box_base is the model that holds the joint and the lid); two distractors.

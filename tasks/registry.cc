@@ -41,6 +41,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(meat_on_grill) \
   X(close_laptop_lid) \
   X(turn_oven_on) \
+  X(get_ice_from_fridge) \
   X(close_box) \
   X(wipe_desk) \
   X(straighten_rope) \
