@@ -251,19 +251,24 @@ TEST(Flow2ActModel, BinaryLogitsDependOnTheObservationOnly) {
       torch::manual_seed(seed);
       const auto z = torch::randn({B, kActionDim});
       const auto tt = torch::full({B}, t);
-      const VelocityOutput out = net->Velocity(context, z, torch::zeros({B}), tt, std::vector<double>(B, radius));
-      return std::make_pair(out.u, net->ObservationLogits(context, out));
+      return net->Velocity(context, z, torch::zeros({B}), tt, std::vector<double>(B, radius)).u;
     };
-    const auto [u_global, logits_global] = draw(1.0, kGlobalRadius, 1);
-    const auto [u_crop, logits_crop] = draw(0.3, 0.4, 2);  // phase II's view at t = 0.3: another noise, a crop
+    // Two velocity passes as different as training makes them (another noise, t, and a phase II crop)
+    // around one read of the binary heads: the heads cannot see them, and read the same either side.
+    const auto logits_before = net->ObservationLogits(context);
+    const auto u_global = draw(1.0, kGlobalRadius, 1);
+    const auto u_crop = draw(0.3, 0.4, 2);
     ASSERT_GT((u_global - u_crop).abs().max().item<double>(), 1e-4) << fusion << ": the two passes differ";
-    EXPECT_LT((logits_global - logits_crop).abs().max().item<double>(), 1e-6) << fusion;
-    // ...and they are a pass over the context tokens alone (for SSD read off the velocity pass itself).
-    const auto fused_context = net->ObservationLogits(context, VelocityOutput{});
-    EXPECT_LT((fused_context - logits_crop).abs().max().item<double>(), 1e-5) << fusion;
-    const VelocityOutput pass = net->Velocity(context, torch::zeros({B, kActionDim}), torch::zeros({B}),
-                                              torch::ones({B}), std::vector<double>(B, kGlobalRadius));
-    EXPECT_EQ(fusion == "ssd", pass.logits.defined()) << fusion << ": only the causal scan has them in the pass";
+    EXPECT_TRUE(torch::equal(logits_before, net->ObservationLogits(context))) << fusion;
+    // ...and they are the readout of the context alone: changing the cloud (which only the geometric
+    // tokens read) leaves them unchanged, changing the gripper history does not.
+    Context moved = context;
+    moved.points = context.points + 0.3;
+    EXPECT_LT((net->ObservationLogits(moved) - logits_before).abs().max().item<double>(), 1e-6) << fusion;
+    Batch other = batch;
+    other.history = batch.history + 0.5;
+    const Context other_context = net->EncodeContext(other, other.backbone);
+    EXPECT_GT((net->ObservationLogits(other_context) - logits_before).abs().max().item<double>(), 1e-6) << fusion;
   }
 }
 
@@ -331,9 +336,9 @@ TEST(Flow2ActTraining, OverfitsATinyKeyframeSet) {
     RecordProperty(tag + "worst_rotation_error_deg", std::to_string(worst_rot));
     std::printf("MeanFlow at %d NFE: worst position error %.4f m, rotation %.2f deg, wrong gripper %d\n", nfe,
                 worst_pos, worst_rot, wrong_open);
-    // At this budget (3000 steps of a 64-wide network) the two-step sampler fits the set (measured 0.66 cm,
-    // 0.94 deg); the single 0 -> 1 jump, whose DRS crop is a ball around the noise itself, is still learning
-    // (25 cm, 25 deg; 11 cm and 13 deg when that pass was global), so it is reported, not asserted.
+    // At this budget (3000 steps of a 64-wide network) the two-step sampler fits the set (measured 0.76 cm,
+    // 1.35 deg); the single 0 -> 1 jump, whose DRS crop is a ball around the noise itself, is still learning
+    // (15 cm, 12 deg; 11 cm and 13 deg when that pass was global), so it is reported, not asserted.
     if (nfe == 2) {
       EXPECT_LT(worst_pos, 0.02);
       EXPECT_LT(worst_rot, 5.0);

@@ -160,6 +160,7 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
   const auto readout = readout_.view({1, 1, -1}).expand({B, 1, config_.d_model});
 
   Context c;
+  c.semantic = semantic.size(1);
   c.tokens = torch::cat({semantic, text, history, readout}, 1);
   c.positions =
       torch::cat({patches->patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
@@ -177,25 +178,25 @@ VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Te
 
   const auto time = TimeEmbedding(r, t);                      // [B, D]
   const auto action = (action_proj_(z) + time).unsqueeze(1);  // [B, 1, D]
-  const auto tokens = torch::cat({context.tokens, geo, action}, 1);
-  auto positions = torch::cat({context.positions, geo_pos, position.unsqueeze(1)}, 1);
+  const int64_t S = context.semantic;
+  const auto rest = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(S, torch::indexing::None)}); };
+  const auto head = [&](const torch::Tensor& x) { return x.index({Slice(), Slice(0, S)}); };
+  const auto tokens = torch::cat({head(context.tokens), geo, rest(context.tokens), action}, 1);
+  auto positions = torch::cat({head(context.positions), geo_pos, rest(context.positions), position.unsqueeze(1)}, 1);
   // relative_spatial: every spatial term is of the offset from where the noisy action is (smooth in z, so the
   // MeanFlow JVP sees it; only the crop is piecewise constant).
   if (config_.relative_spatial) positions = positions - position.unsqueeze(1);
-  const auto has = torch::cat({context.has, torch::ones({B, geo.size(1) + 1}, z.options())}, 1);
+  const auto ones = torch::ones({B, geo.size(1)}, z.options());
+  const auto has = torch::cat({head(context.has), ones, rest(context.has), torch::ones({B, 1}, z.options())}, 1);
 
   const auto fused = fusion_->forward(tokens, positions, has);
   const int64_t L = fused.size(1);
   VelocityOutput out;
   out.u = velocity_head_->forward(torch::cat({fused.select(1, L - 1), time, z}, -1));
-  // With relative spatial terms even the readout's predecessors depend on the noise; then the context pass.
-  if (config_.fusion.kind == "ssd" && !config_.relative_spatial)
-    out.logits = binary_head_->forward(fused.select(1, context.tokens.size(1) - 1));
   return out;
 }
 
-torch::Tensor Flow2ActNetImpl::ObservationLogits(const Context& context, const VelocityOutput& pass) {
-  if (pass.logits.defined()) return pass.logits;
+torch::Tensor Flow2ActNetImpl::ObservationLogits(const Context& context) {
   const auto fused = fusion_->forward(context.tokens, context.positions, context.has);
   return binary_head_->forward(fused.select(1, fused.size(1) - 1));
 }

@@ -3,19 +3,20 @@
 // tokens, fused by SG-SSD (or attention), read by the average-velocity head u(z, r, t | c) and two
 // binary heads (gripper open, ignore collisions).
 //
-// Token order: [semantic | text | history | readout | geometric | noisy action]. The SSD scan is
-// causal left to right, so the noisy-action token goes last: it is the only token whose state has
-// read every other one, and its output feeds the velocity head. The readout token comes before the
-// geometric tokens: they are cropped around the noisy action's position (DRS), so a readout after them
-// would depend on the noise draw and on t, and the binary heads would be trained on views (phase II's
-// crops at the sampled t) they never see at inference. Read before them, the readout sees the images,
-// the instruction and the gripper history, the same in training and at inference. The attention
-// fusion is bidirectional, so for it the readout comes from a pass over the context tokens alone
-// (ObservationLogits).
+// Token order of the velocity pass: [semantic | geometric | text | history | noisy action]. The SSD
+// scan is causal left to right, so the noisy-action token goes last: it is the only token whose
+// state has read every other one, and its output feeds the velocity head; the instruction and the
+// gripper history come just before it (the scan's state decays with distance, and the later
+// keyframes hang on the current pose). The binary heads read a readout token in a pass of their own
+// over [semantic | text | history | readout] (ObservationLogits): the geometric tokens are cropped
+// around the noisy action's position (DRS), so a readout that read them would depend on the noise
+// draw and on t, and the heads would be trained on views (phase II's crops at the sampled t) they
+// never see at inference. Without them the heads see the images, the instruction and the gripper
+// history, the same in training and at inference, with either fusion.
 //
-// Split in two calls because only the second depends on (z, r, t): EncodeContext runs once per
-// observation, Velocity once per network evaluation (and inside the MeanFlow JVP). Geometric tokens
-// are in Velocity because DRS crops the cloud around the noisy action's position.
+// Split in calls because only Velocity depends on (z, r, t): EncodeContext and ObservationLogits run
+// once per observation, Velocity once per network evaluation (and inside the MeanFlow JVP).
+// Geometric tokens are in Velocity because DRS crops the cloud around the noisy action's position.
 #pragma once
 
 #include <cstdint>
@@ -62,14 +63,12 @@ struct Context {
   torch::Tensor tokens;     // [Bt, Lc, D]: semantic, text, history, readout (geometric come later)
   torch::Tensor positions;  // [Bt, Lc, 3]
   torch::Tensor has;        // [Bt, Lc]
+  int64_t semantic = 0;     // how many of the tokens are semantic (they lead)
   torch::Tensor points;     // [Bt, N, 6] for the geometric tokens
 };
 
 struct VelocityOutput {
   torch::Tensor u;  // [Bt, 9] average (MeanFlow) or instantaneous (flow matching) velocity
-  // [Bt, 2] gripper open, ignore collisions, from this pass's readout where the fusion is causal (SSD):
-  // it then reads no geometric or noisy-action token. Undefined for the bidirectional attention fusion.
-  torch::Tensor logits;
 };
 
 class Flow2ActNetImpl : public torch::nn::Module {
@@ -82,9 +81,9 @@ class Flow2ActNetImpl : public torch::nn::Module {
   // z [Bt, 9], r, t [Bt]; radii[b] the DRS crop radius of sample b (kGlobalRadius: all points).
   VelocityOutput Velocity(const Context& context, const torch::Tensor& z, const torch::Tensor& r,
                           const torch::Tensor& t, const std::vector<double>& radii);
-  // The binary heads' logits [Bt, 2], which depend on the observation only: a Velocity pass's own where it
-  // has them (SSD), else a pass of the fusion over the context tokens alone (attention).
-  torch::Tensor ObservationLogits(const Context& context, const VelocityOutput& pass);
+  // The binary heads' logits [Bt, 2] (gripper open, ignore collisions), from a pass of the fusion over the
+  // context tokens alone: they depend on the observation only.
+  torch::Tensor ObservationLogits(const Context& context);
 
   const ModelConfig& config() const { return config_; }
 

@@ -194,10 +194,8 @@ DemoSet LoadDemoSet(const std::string& dir, const std::vector<std::string>& task
 StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch& batch, bool drs_active,
                    at::Generator& generator, const BatchSlice& slice) {
   const Context context = model->EncodeContext(batch, batch.backbone);
-  VelocityOutput last;
   const VelocityField field = [&](const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t) {
-    last = model->Velocity(context, z, r, t, RadiiFor(config.model, t, drs_active));
-    return last.u;
+    return model->Velocity(context, z, r, t, RadiiFor(config.model, t, drs_active)).u;
   };
   const FlowObjectiveOptions objective = ObjectiveOptions(config.objective);
   // The draws of MeanFlowLoss / FlowMatchingLoss (noise, then times), made for the whole global batch so that
@@ -221,7 +219,7 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
     flow = FlowMatchingLossGiven(field, x, mine(noise), mine(t), objective);
   }
   // The binary heads read the observation only (model.h), as at inference: never a DRS crop at the sampled t.
-  const torch::Tensor logits = model->ObservationLogits(context, last);
+  const torch::Tensor logits = model->ObservationLogits(context);
   const auto open_bce = torch::binary_cross_entropy_with_logits(logits.select(1, 0), batch.open);
   const auto ignore_bce = torch::binary_cross_entropy_with_logits(logits.select(1, 1), batch.ignore_collisions);
   StepLoss out;
@@ -239,17 +237,14 @@ std::pair<torch::Tensor, torch::Tensor> SampleActions(Flow2ActNet& model, const 
   torch::NoGradGuard no_grad;
   const Context context = model->EncodeContext(batch, batch.backbone);
   const ModelConfig& config = model->config();
-  VelocityOutput first;
   const VelocityField field = [&](const torch::Tensor& z, const torch::Tensor& r, const torch::Tensor& t) {
-    VelocityOutput out = model->Velocity(context, z, r, t, RadiiFor(config, t, /*drs_active=*/true));
-    if (!first.u.defined()) first = out;
-    return out.u;
+    return model->Velocity(context, z, r, t, RadiiFor(config, t, /*drs_active=*/true)).u;
   };
   const int64_t B = batch.action.size(0);
   const auto noise = torch::randn({B, kActionDim}, generator, torch::kFloat32);
   const auto actions =
       config.head == "meanflow" ? SampleMeanFlow(field, noise, nfe) : SampleFlowMatching(field, noise, nfe);
-  return {actions, model->ObservationLogits(context, first)};
+  return {actions, model->ObservationLogits(context)};
 }
 
 planner::KeyframeAction PredictAction(Flow2ActNet& model, const Checkpoint& meta, FrozenBackbone* backbone,
