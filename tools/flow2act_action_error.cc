@@ -3,7 +3,11 @@
 // demos and on held-out ones (`mjbench demos --split test` records the sweep's test scenes) to tell
 // under-fitting from failing to generalise. Prints figures; asserts nothing.
 //
-//   flow2act_action_error CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
+//   flow2act_action_error [--drs-global-above T] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
+//
+// --drs-global-above T evaluates the same weights with FlowRAM's rule (model.drs_global_at_high_noise,
+// the crop global above noise level T) whatever the checkpoint was trained with: how much of a
+// one-step policy's error is the DRS crop at t = 1.
 //
 // Per task and keyframe index: mean position error (cm), the fraction within 1 and 2 cm, mean
 // rotation error (deg), how often the gripper-open and ignore-collisions flags match, and for scale
@@ -60,8 +64,21 @@ struct ErrorSums {
 }  // namespace
 
 int main(int argc, char** argv) {
+  double global_above = -1;
+  if (argc >= 3 && std::string(argv[1]) == "--drs-global-above") {
+    char* end = nullptr;
+    global_above = std::strtod(argv[2], &end);
+    if (*end || !(global_above > 0 && global_above <= 1)) {
+      std::fprintf(stderr, "flow2act_action_error: --drs-global-above '%s'; expected a noise level in (0, 1]\n",
+                   argv[2]);
+      return 2;
+    }
+    argv[2] = argv[0];
+    argv += 2;
+    argc -= 2;
+  }
   if (argc < 6) {
-    std::fprintf(stderr, "usage: %s CHECKPOINT DEMOS_DIR SPLIT NFE TASK...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [--drs-global-above T] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...\n", argv[0]);
     return 2;
   }
   try {
@@ -72,6 +89,16 @@ int main(int argc, char** argv) {
     const std::vector<std::string> tasks(argv + 5, argv + argc);
     LoadedCheckpoint loaded = LoadCheckpoint(argv[1]);
     Flow2ActNet net = loaded.ema;
+    if (global_above > 0) {  // the same weights in a network built with the rule on
+      loaded.meta.config.model.drs_global_at_high_noise = true;
+      loaded.meta.config.model.drs_global_above = global_above;
+      net = MakeNetwork(loaded.meta);
+      torch::NoGradGuard no_grad;
+      const auto weights = loaded.ema->named_parameters();
+      for (auto& p : net->named_parameters()) p.value().copy_(weights[p.key()]);
+      const auto buffers = loaded.ema->named_buffers();
+      for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
+    }
     net->eval();
     const Checkpoint& meta = loaded.meta;
     const DemoSet demos = LoadDemoSet(argv[2], tasks, meta.config.model, -1, split);
@@ -83,8 +110,9 @@ int main(int argc, char** argv) {
           PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
       by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, *demos.samples[i].action);
     }
-    std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE\n", argv[1],
-                meta.config.model.head.c_str(), static_cast<long long>(meta.step), split.c_str(), argv[2], nfe);
+    std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE%s\n", argv[1],
+                meta.config.model.head.c_str(), static_cast<long long>(meta.step), split.c_str(), argv[2], nfe,
+                global_above > 0 ? (", DRS global above t = " + std::to_string(global_above)).c_str() : "");
     for (const auto& [t, keyframes] : by_task_keyframe) {
       std::printf("\n%s\n  %-10s %4s %8s %7s %7s %8s %7s %7s %8s\n", tasks[t].c_str(), "keyframe", "n", "pos cm",
                   "<=1cm", "<=2cm", "rot deg", "open", "ignore", "blind cm");
