@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Screening what keeps CPU-scale Flow2Act from generalising (experiments/flow2act_cpu_levers/README.md):
+# each lever trained on its own at flow2act_cpu's budget, judged offline by the first-action error on
+# the test scenes against the blind guess (flow2act_action_error). Run from the repository root after
+# scripts/setup.sh; every stage skips what exists, so an interrupted run continues.
+#   experiments/flow2act_cpu_levers/run.sh [WORK_DIR]     (demos and checkpoints, default out/flow2act_cpu_levers)
+# Environment: LEVERS="baseline b_table_128 ..." trains and measures only those (default: all).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+mjbench=build/cli/mjbench
+errors=build/tools/flow2act_action_error
+here=experiments/flow2act_cpu_levers
+work=${1:-out/flow2act_cpu_levers}
+tasks=(open_drawer turn_tap slide_block_to_color_target)
+steps=2400
+source experiments/experiment.sh
+
+demos            # 20 training demos per task (the few-shot count)
+demos test 25    # the sweeps' 25 test scenes per task (split test, base seed 0), as expert demos
+work=$work/hundred demos train 100  # lever a: multi_task_18's count
+
+# Lever name -> config; every config is flow2act_cpu.json with one change (configs/).
+declare -A config=(
+  [baseline]=policy/configs/flow2act_cpu.json
+  [a_100_demos]=policy/configs/flow2act_cpu.json
+  [b_table_128]=$here/configs/lever_b_table_128.json
+  [c_relative]=$here/configs/lever_c_relative.json
+  [d_no_images]=$here/configs/lever_d_no_images.json
+)
+levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos}
+
+# Two trainings side by side (one torch thread each), then the next two.
+running=0
+for lever in $levers; do
+  if [ "$lever" = a_100_demos ]; then
+    train_demos=$work/hundred/demos train "$lever" "${config[$lever]}" &
+  else
+    train "$lever" "${config[$lever]}" &
+  fi
+  running=$((running + 1))
+  if [ $running -eq 2 ]; then wait; running=0; fi
+done
+wait
+
+mkdir -p "$here/action_errors"
+for lever in $levers; do
+  keep_runs "$lever"
+  for split in train test; do
+    demos_dir=$work/demos
+    [ "$lever" = a_100_demos ] && [ "$split" = train ] && demos_dir=$work/hundred/demos
+    "$errors" "$work/runs/$lever/checkpoint.pt" "$demos_dir" "$split" 1 "${tasks[@]}" \
+      > "$here/action_errors/${lever}_nfe1_$split.txt"
+  done
+done
