@@ -46,7 +46,7 @@ struct TaskFactors {
   RangedTargets mass;      // kg; with mass_relative, a factor on the compiled mass
   bool mass_relative = false;
   int distractors = 2;      // objects per episode (0: the task has no distractor factor)
-  bool camera_pose = true;  // every task but get_ice_from_fridge in COLOSSEUM
+  bool camera_pose = true;  // every task (get_ice_from_fridge only inside All: only_in_all)
   // Factors (FactorNames() spelling) that COLOSSEUM applies only inside All: its yaml has the
   // factor but the strategy json leaves the factor's own setting off, so no run perturbs by it
   // alone (close_box's lid texture, for one). They need targets like any other factor.
