@@ -285,10 +285,8 @@ TEST(Flow2ActModel, WithoutDrsDiffersFromTheFullModelAtOneStep) {
     Checkpoint m = meta;
     m.config.model.drs = drs;
     m.config.model.drs_global_at_high_noise = global_at_high_noise;
-    Flow2ActNet net = MakeNetwork(m);
+    Flow2ActNet net = RebuildWithWeights(m, full);
     torch::NoGradGuard no_grad;
-    const auto weights = full->named_parameters();
-    for (auto& p : net->named_parameters()) p.value().copy_(weights[p.key()]);
     auto generator = at::detail::createCPUGenerator(7);
     return SampleActions(net, batch, 1, generator).first;
   };

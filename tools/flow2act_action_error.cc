@@ -92,12 +92,7 @@ int main(int argc, char** argv) {
     if (global_above > 0) {  // the same weights in a network built with the rule on
       loaded.meta.config.model.drs_global_at_high_noise = true;
       loaded.meta.config.model.drs_global_above = global_above;
-      net = MakeNetwork(loaded.meta);
-      torch::NoGradGuard no_grad;
-      const auto weights = loaded.ema->named_parameters();
-      for (auto& p : net->named_parameters()) p.value().copy_(weights[p.key()]);
-      const auto buffers = loaded.ema->named_buffers();
-      for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
+      net = RebuildWithWeights(loaded.meta, loaded.ema);
     }
     net->eval();
     const Checkpoint& meta = loaded.meta;

@@ -80,6 +80,16 @@ Flow2ActNet MakeNetwork(const Checkpoint& meta) {
   return Flow2ActNet(meta.config.model, static_cast<int64_t>(meta.vocab.words.size()), BackboneDim(meta.config.model));
 }
 
+Flow2ActNet RebuildWithWeights(const Checkpoint& meta, Flow2ActNet& from) {
+  Flow2ActNet net = MakeNetwork(meta);
+  torch::NoGradGuard no_grad;
+  const auto weights = from->named_parameters();
+  for (auto& p : net->named_parameters()) p.value().copy_(weights[p.key()]);
+  const auto buffers = from->named_buffers();
+  for (auto& b : net->named_buffers()) b.value().copy_(buffers[b.key()]);
+  return net;
+}
+
 void SaveCheckpoint(const std::string& path, const Checkpoint& meta, Flow2ActNet& model, Flow2ActNet& ema,
                     torch::optim::Optimizer* optimizer) {
   torch::serialize::OutputArchive archive;

@@ -30,6 +30,9 @@ struct Checkpoint {
 
 // Builds a fresh network for a checkpoint's config and vocabulary (backbone width from the config).
 Flow2ActNet MakeNetwork(const Checkpoint& meta);
+// A network built for `meta` (another ModelConfig of the same shapes: a switch that changes what it computes,
+// not its tensors) holding `from`'s parameters and buffers.
+Flow2ActNet RebuildWithWeights(const Checkpoint& meta, Flow2ActNet& from);
 int64_t BackboneDim(const ModelConfig& model);
 
 void SaveCheckpoint(const std::string& path, const Checkpoint& meta, Flow2ActNet& model, Flow2ActNet& ema,
