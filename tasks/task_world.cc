@@ -88,6 +88,9 @@ void TaskWorld::PlaceBase(sim::Rng& rng) {
   base.orientation = sim::Quat(Eigen::AngleAxisd(rng.Uniform(lo, hi), sim::Vec3::UnitZ()));
   scene_->SetStaticBodyPose(base_body_, base.position, base.orientation);
   episode_->set_base(base);
+  // The base's children where the base now is: InitEpisode reads their poses (BodyPose) before
+  // anything else runs the kinematics, and without this saw them at the compiled base pose.
+  sim_->Forward();
 }
 
 uint64_t ModifierSeed(uint64_t episode_seed, const std::string& modifier) {

@@ -39,7 +39,7 @@
 //   symmetric): with the file's, in 1 of 25 test episodes the arm's IK put it on a branch from
 //   which the straight 2.5 cm move onto the knob swung the hand into the panel.
 // - Under COLOSSEUM's MO_Size (the knob scaled in [0.5, 1.5]) a knob scaled below about 0.9 turns
-//   inside the pads and stays short of 1.5 rad: the expert solves 13 of 25 such test episodes
+//   inside the pads and stays short of 1.5 rad: the expert solves 12 of 25 such test episodes
 //   (docs/tasks/fidelity.md).
 // - RLBench drops the task base anywhere on its workspace (turn_oven_on_boundary_root, a 0.1 x
 //   0.55 m plane under the oven's front); here the base is drawn where the oven stands in front
