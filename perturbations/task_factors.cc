@@ -236,6 +236,30 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   scoop_with_spatula.mass = {{"cube"}, 1.0, 5.0, false};
   c["scoop_with_spatula"] = scoop_with_spatula;
 
+  // setup_chess.yaml: the 32 pieces are manipulated, the board receives: one colour for each
+  // piece, the white pieces' texture (plane mapping, uv 0.1), each piece scaled by its own draw in
+  // [0.75, 1.25] (here the pieces' bodies on their squares; a moved piece's stand-in takes its
+  // piece's colour, texture and scale); one colour each for the board's four shapes (surface,
+  // base visual, black and white squares; here the board and its squares, two bodies: the
+  // squares take one colour and lose their pattern); two distractors in each of two boundaries.
+  // No receiver texture or size, friction or mass factor.
+  TaskFactors setup_chess;
+  std::vector<std::string> chess_pieces, white_pieces;
+  for (const char* colour : {"white", "black"}) {
+    for (const char* piece :
+         {"king", "kingside_bishop", "kingside_rook", "kingside_knight", "pawn_a", "pawn_b", "pawn_c", "pawn_d",
+          "pawn_e", "pawn_f", "pawn_g", "pawn_h", "queen", "queenside_bishop", "queenside_knight", "queenside_rook"}) {
+      chess_pieces.push_back(std::string(colour) + "_" + piece);
+      if (std::string(colour) == "white") white_pieces.push_back(chess_pieces.back());
+    }
+  }
+  setup_chess.mo_color = {chess_pieces, false};
+  setup_chess.ro_color = {{"chess_board_base", "chess_board_squares"}, false};
+  setup_chess.mo_texture = {white_pieces, false, sim::TextureMapping::kPlane, 0.1};
+  setup_chess.mo_size = {chess_pieces, 0.75, 1.25, false};
+  setup_chess.distractors = 4;
+  c["setup_chess"] = setup_chess;
+
   for (auto& [name, f] : c) {
     f.task = name;
     f.from_colosseum = true;
