@@ -50,6 +50,23 @@ std::map<std::string, TaskFactors> ColosseumConfigs() {
   get_ice_from_fridge.only_in_all = {"Camera_Pose"};
   c["get_ice_from_fridge"] = get_ice_from_fridge;
 
+  // empty_dishwasher.yaml: the dishwasher is manipulated, the plate receives: one colour each for
+  // dishwasher_base_visual and dishwasher_door_visual (here the dishwasher and door bodies) and
+  // one for the plate's visual; the plate's texture (the receiver's, plane mapping); the dishwasher
+  // (here with its door and rack) scaled in [0.8, 1.0], the plate in [0.75, 1.15]; two
+  // distractors. The yaml's manipulated texture (plate and door visuals) has its index off in the
+  // strategy json, so COLOSSEUM applies it only inside All; there it textures only the plate (the
+  // door's visual is a compound shape, which its texture code skips). No friction or mass factor.
+  TaskFactors empty_dishwasher;
+  empty_dishwasher.mo_color = {{"dishwasher", "dishwasher_door"}, false};
+  empty_dishwasher.ro_color = {{"dishwasher_plate"}, false};
+  empty_dishwasher.mo_texture = {{"dishwasher_plate"}, false};
+  empty_dishwasher.ro_texture = {{"dishwasher_plate"}, false};
+  empty_dishwasher.mo_size = {{"dishwasher"}, 0.8, 1.0, false};
+  empty_dishwasher.ro_size = {{"dishwasher_plate"}, 0.75, 1.15, false};
+  empty_dishwasher.only_in_all = {"MO_Texture"};
+  c["empty_dishwasher"] = empty_dishwasher;
+
   // close_box.yaml: the box is manipulated (no receiver): one colour each for box_base and
   // box_lid; box_base scaled in [0.75, 1.15], here with the lid on it (the lid is its child, as
   // in COLOSSEUM, where box_base is the model that holds the joint and the lid); two distractors.

@@ -49,6 +49,7 @@ using TaskFactory = std::unique_ptr<Task> (*)();
   X(hockey) \
   X(scoop_with_spatula) \
   X(move_hanger) \
+  X(empty_dishwasher) \
   X(setup_chess) \
   /* end of the task list */
 // clang-format on
