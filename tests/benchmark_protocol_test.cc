@@ -56,20 +56,15 @@ TEST(ProtocolTest, FewShotIsGnfactorsSetting) {
   EXPECT_EQ(p.scene_bounds.size(), 6u);
 }
 
-TEST(ProtocolTest, ColosseumLoadsButNamesItsUnregisteredTasks) {
+TEST(ProtocolTest, ColosseumLoadsWithAllTwentyTasksRegistered) {
   const Protocol p = LoadProtocol("colosseum_20");
   EXPECT_EQ(p.tasks.size(), 20u);
   EXPECT_EQ(p.settings.size(), 15u);
   EXPECT_EQ(p.settings[0].name, "no_perturbation");
   EXPECT_TRUE(p.settings[0].perturbations.empty());
   EXPECT_EQ(p.settings[1].perturbations, std::vector<std::string>{"All"});
-  const std::string e = ErrorOf([&] { RequireRegisteredTasks(p); });
-  EXPECT_TRUE(Contains(e, "colosseum_20")) << e;
-  EXPECT_TRUE(Contains(e, "basketball_in_hoop")) << e;
-  EXPECT_TRUE(Contains(e, "scoop_with_spatula")) << e;
-  SweepOptions o;
-  o.protocol = p;
-  EXPECT_TRUE(Contains(ErrorOf([&] { RunSweep(o); }), "basketball_in_hoop"));
+  EXPECT_EQ(UnregisteredTasks(p), std::vector<std::string>{});
+  EXPECT_NO_THROW(RequireRegisteredTasks(p));
 }
 
 TEST(ProtocolTest, UnknownTaskIsNamed) {

@@ -419,10 +419,12 @@ TEST_F(SweepTest, BadInputsGiveClearErrors) {
   o = Mjbench("sweep --protocol " + unknown.string() + " --policy oracle" + out);
   EXPECT_NE(o.status, 0);
   EXPECT_NE(o.text.find("not registered: make_coffee"), std::string::npos) << o.text;
-
-  o = Mjbench("sweep --protocol colosseum_20 --policy oracle" + out);
-  EXPECT_NE(o.status, 0);
-  EXPECT_NE(o.text.find("basketball_in_hoop"), std::string::npos) << o.text;
+  // --registered-only runs the others and names what it left out.
+  o = Mjbench("sweep --protocol " + unknown.string() + " --policy oracle --registered-only --out " +
+              (root_ / "registered_only").string());
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("not registered, skipped (--registered-only): make_coffee"), std::string::npos) << o.text;
+  EXPECT_EQ(ReadRecords({(root_ / "registered_only").string()}).records.size(), 2u);  // reach_target's two
 
   o = Mjbench("sweep --protocol few_shot_11 --policy oracle" + out);
   EXPECT_NE(o.status, 0);
