@@ -1,5 +1,6 @@
 #include "planner/action.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -252,6 +253,17 @@ ActionResult ActionExecutor::Execute(sim::Simulation& sim, const KeyframeAction&
       if (a.gripper_open != open) {
         r.stopped_early = a.gripper_open ? gripper.Open(callback) : gripper.Close(callback);
       }
+    }
+    // An action that asks for the pose and gripper state the robot already has moves nothing and
+    // would pass no time (or less than a control tick, and no callback). RLBench's step runs the
+    // simulation at least once whatever the action, so a policy that holds still (the oracle past
+    // its last keyframe) lets the world go on: a ball rolls on to its goal, a task's per-tick hook
+    // runs. Here too: every action lasts at least one control tick, which ends with the callback.
+    const int tick_steps = std::max(1, options_.tracking.control_interval_steps);
+    const int stepped = static_cast<int>(std::lround((sim.time() - t0) / sim.timestep()));
+    if (stepped < tick_steps && !r.stopped_early) {
+      sim.Step(tick_steps - stepped);
+      r.stopped_early = callback && callback(sim);
     }
   } catch (const sim::SimulationError& e) {
     r.status = ActionStatus::kSimulationError;

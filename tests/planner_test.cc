@@ -438,6 +438,23 @@ TEST(PlannerTest, CallbackStopsTheActionEarly) {
   EXPECT_TRUE(sim::Gripper(sim).IsOpen()) << "the gripper should not have closed";
 }
 
+// An action asking for what the robot already has (the oracle holding its last keyframe) still
+// passes one control tick, as RLBench's step runs the simulation at least once; its callback runs.
+TEST(PlannerTest, AnActionThatMovesNothingStillPassesOneControlTick) {
+  auto scene = BuildScene({});
+  sim::Simulation sim(*scene);
+  ActionExecutor executor(*scene);
+  const KeyframeAction there = Action(Vec3(0.3, 0.2, 1.0), kDown, true, false);
+  ASSERT_TRUE(executor.Execute(sim, there).ok());
+  int calls = 0;
+  const double before = sim.time();
+  const ActionResult again = executor.Execute(sim, there, [&](const sim::Simulation&) { return ++calls < 0; });
+  EXPECT_TRUE(again.ok()) << again.message;
+  EXPECT_EQ(calls, 1);
+  EXPECT_NEAR(again.sim_seconds, executor.options().tracking.control_interval_steps * sim.timestep(), 1e-9);
+  EXPECT_NEAR(sim.time() - before, again.sim_seconds, 1e-12);
+}
+
 // RLBench's fallback (off by default): a failed collision-aware plan is retried ignoring collisions.
 TEST(PlannerTest, RetryIgnoringCollisionsIsOptional) {
   WallWorld w;
