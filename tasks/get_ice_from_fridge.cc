@@ -141,25 +141,6 @@ sim::Vec3 IceParked(int k) { return {3.5, -0.5 + 0.05 * k, kIceHalf + parts::kRe
 // The file's hand: tool z forward along the base's x and 45 degrees down, y along the base's y.
 const sim::Quat kHand(0.38268, 0.0, 0.92388, 0.0);
 
-sim::Geom BoxBetween(const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi, const sim::Rgba& rgba) {
-  return parts::Box({.name = name, .half = (hi - lo) / 2, .pos = (hi + lo) / 2, .rgba = rgba});
-}
-
-// The box between two corners as pieces[0] x pieces[1] x pieces[2] boxes that fill it.
-void AddCutBox(sim::Body& body, const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi,
-               const std::array<int, 3>& pieces, const sim::Rgba& rgba) {
-  const sim::Vec3 step = (hi - lo).cwiseQuotient(sim::Vec3(pieces[0], pieces[1], pieces[2]));
-  for (int i = 0; i < pieces[0]; ++i) {
-    for (int j = 0; j < pieces[1]; ++j) {
-      for (int k = 0; k < pieces[2]; ++k) {
-        const sim::Vec3 a = lo + sim::Vec3(i, j, k).cwiseProduct(step);
-        body.geoms.push_back(
-            BoxBetween(name + std::to_string(i) + std::to_string(j) + std::to_string(k), a, a + step, rgba));
-      }
-    }
-  }
-}
-
 double ScaleOf(const Episode& e, const std::string& body) { return e.scene().BodyScale(e.scene().BodyId(body)); }
 
 class GetIceFromFridge : public Task {
@@ -187,25 +168,26 @@ class GetIceFromFridge : public Task {
     // The file's boxes, each cut into pieces under 0.3 m across: the distractor factor keeps
     // its objects off every geom's bounding circle, and whole, the body's (0.73 m) and the panels'
     // covered most of the table.
-    AddCutBox(fridge, "fridge_body", {-0.234, -0.3054, -0.600}, {0.286, 0.3054, 0.576}, {3, 4, 7}, kBody);
-    AddCutBox(fridge, "fridge_front_top", {-0.286, -0.305, 0.240}, {-0.246, 0.305, 0.600}, {1, 4, 2}, kFront);
-    AddCutBox(fridge, "fridge_front_bottom", {-0.286, -0.305, -0.590}, {-0.246, 0.305, 0.050}, {1, 4, 4}, kFront);
-    AddCutBox(fridge, "fridge_front_right", {-0.286, -0.306, 0.049}, {-0.246, 0.034, 0.239}, {1, 2, 1}, kFront);
-    AddCutBox(fridge, "fridge_front_left", {-0.286, 0.226, 0.049}, {-0.246, 0.306, 0.239}, {1, 1, 1}, kFront);
-    fridge.geoms.insert(
-        fridge.geoms.end(),
-        {
-            parts::Cylinder({.name = "fridge_nozzle",
-                             .radius = 0.005,
-                             .half_length = 0.01,
-                             .pos = {-0.28056, 0.12999, 0.22205},
-                             .rgba = kBody}),
-            // The recess's back (the body's face, behind the panel's 1.2 cm gap) and the display
-            // plane above the dispenser.
-            parts::VisualOnly(
-                BoxBetween("fridge_recess_back", {-0.2365, 0.034, 0.049}, {-0.2345, 0.226, 0.239}, kRecess)),
-            parts::VisualOnly(BoxBetween("fridge_display", {-0.2875, 0.076, 0.244}, {-0.2865, 0.176, 0.284}, kDisplay)),
-        });
+    parts::AddCutBox(fridge, "fridge_body", {-0.234, -0.3054, -0.600}, {0.286, 0.3054, 0.576}, {3, 4, 7}, kBody);
+    parts::AddCutBox(fridge, "fridge_front_top", {-0.286, -0.305, 0.240}, {-0.246, 0.305, 0.600}, {1, 4, 2}, kFront);
+    parts::AddCutBox(fridge, "fridge_front_bottom", {-0.286, -0.305, -0.590}, {-0.246, 0.305, 0.050}, {1, 4, 4},
+                     kFront);
+    parts::AddCutBox(fridge, "fridge_front_right", {-0.286, -0.306, 0.049}, {-0.246, 0.034, 0.239}, {1, 2, 1}, kFront);
+    parts::AddCutBox(fridge, "fridge_front_left", {-0.286, 0.226, 0.049}, {-0.246, 0.306, 0.239}, {1, 1, 1}, kFront);
+    fridge.geoms.insert(fridge.geoms.end(),
+                        {
+                            parts::Cylinder({.name = "fridge_nozzle",
+                                             .radius = 0.005,
+                                             .half_length = 0.01,
+                                             .pos = {-0.28056, 0.12999, 0.22205},
+                                             .rgba = kBody}),
+                            // The recess's back (the body's face, behind the panel's 1.2 cm gap) and the display
+                            // plane above the dispenser.
+                            parts::VisualOnly(parts::BoxBetween("fridge_recess_back", {-0.2365, 0.034, 0.049},
+                                                                {-0.2345, 0.226, 0.239}, kRecess)),
+                            parts::VisualOnly(parts::BoxBetween("fridge_display", {-0.2875, 0.076, 0.244},
+                                                                {-0.2865, 0.176, 0.284}, kDisplay)),
+                        });
 
     sim::Body tongue;
     tongue.name = Tongue();

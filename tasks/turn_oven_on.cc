@@ -63,11 +63,6 @@ constexpr sim::Rgba kBurner = {0.2275, 0.2275, 0.2275, 1.0};
 constexpr sim::Rgba kGlass = {0.1, 0.1, 0.12, 1.0};
 constexpr sim::Rgba kTrayGrey = {0.4118, 0.4118, 0.4118, 1.0};
 
-// A box between two corners, in its body's frame.
-sim::Geom BoxBetween(const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi, const sim::Rgba& rgba) {
-  return parts::Box({.name = name, .half = (hi - lo) / 2, .pos = (hi + lo) / 2, .rgba = rgba});
-}
-
 // The knob's axis and the decorative knobs' centres on the panel (the file's oven_knob_8 ...
 // oven_knob_14), in the task base's frame.
 const sim::Vec3 kKnobAt(0.02652, 0.19989, 0.49118);
@@ -122,15 +117,16 @@ class TurnOvenOn : public Task {
     sim::Body frame;
     frame.name = "oven_frame";
     frame.geoms = {
-        BoxBetween("oven_side_left", {0.0831, 0.2459, 0.0801}, {0.4671, 0.2580, 0.4522}, kDark),
-        BoxBetween("oven_side_right", {0.0831, -0.3101, 0.0801}, {0.4671, -0.2980, 0.4521}, kDark),
-        BoxBetween("oven_back", {0.4491, -0.3069, 0.0741}, {0.4611, 0.2432, 0.4582}, kWhite),
-        BoxBetween("oven_panel", {0.0401, -0.3079, 0.4469}, {0.0901, 0.2422, 0.5770}, kWhite),
-        BoxBetween("oven_top", {0.0831, -0.3069, 0.4659}, {0.4671, 0.2432, 0.5960}, kWhite),
-        BoxBetween("oven_bottom", {0.0831, -0.3069, 0.0}, {0.4671, 0.2432, 0.0910}, kWhite),
-        BoxBetween("oven_backsplash", {0.4459, -0.3131, 0.5960}, {0.4676, 0.2639, 0.6726}, kWhite),
+        parts::BoxBetween("oven_side_left", {0.0831, 0.2459, 0.0801}, {0.4671, 0.2580, 0.4522}, kDark),
+        parts::BoxBetween("oven_side_right", {0.0831, -0.3101, 0.0801}, {0.4671, -0.2980, 0.4521}, kDark),
+        parts::BoxBetween("oven_back", {0.4491, -0.3069, 0.0741}, {0.4611, 0.2432, 0.4582}, kWhite),
+        parts::BoxBetween("oven_panel", {0.0401, -0.3079, 0.4469}, {0.0901, 0.2422, 0.5770}, kWhite),
+        parts::BoxBetween("oven_top", {0.0831, -0.3069, 0.4659}, {0.4671, 0.2432, 0.5960}, kWhite),
+        parts::BoxBetween("oven_bottom", {0.0831, -0.3069, 0.0}, {0.4671, 0.2432, 0.0910}, kWhite),
+        parts::BoxBetween("oven_backsplash", {0.4459, -0.3131, 0.5960}, {0.4676, 0.2639, 0.6726}, kWhite),
         // The kick plate below the door.
-        parts::VisualOnly(BoxBetween("oven_kick_plate", {0.0820, -0.3069, 0.0}, {0.0831, 0.2432, 0.0880}, kDark)),
+        parts::VisualOnly(
+            parts::BoxBetween("oven_kick_plate", {0.0820, -0.3069, 0.0}, {0.0831, 0.2432, 0.0880}, kDark)),
     };
     // Four burners on the top (the file's oven_stove_top0 grates, as flat discs).
     for (int b = 0; b < 4; ++b) {
@@ -172,18 +168,19 @@ class TurnOvenOn : public Task {
     sim::Body door;
     door.name = "oven_door";
     door.geoms = {
-        BoxBetween("oven_door_slab", {0.0593, -0.3069, 0.0944}, {0.0713, 0.2432, 0.4425}, kDark),
-        BoxBetween("oven_door_handle", {0.0063, -0.2968, 0.3868}, {0.0334, 0.2432, 0.4139}, kKnobGrey),
-        BoxBetween("oven_door_post_left", {0.0090, 0.2297, 0.3869}, {0.0630, 0.2567, 0.4139}, kKnobGrey),
-        BoxBetween("oven_door_post_right", {0.0091, -0.3103, 0.3869}, {0.0631, -0.2833, 0.4139}, kKnobGrey),
-        parts::VisualOnly(BoxBetween("oven_door_glass", {0.0583, -0.2458, 0.1816}, {0.0593, 0.1867, 0.3654}, kGlass)),
+        parts::BoxBetween("oven_door_slab", {0.0593, -0.3069, 0.0944}, {0.0713, 0.2432, 0.4425}, kDark),
+        parts::BoxBetween("oven_door_handle", {0.0063, -0.2968, 0.3868}, {0.0334, 0.2432, 0.4139}, kKnobGrey),
+        parts::BoxBetween("oven_door_post_left", {0.0090, 0.2297, 0.3869}, {0.0630, 0.2567, 0.4139}, kKnobGrey),
+        parts::BoxBetween("oven_door_post_right", {0.0091, -0.3103, 0.3869}, {0.0631, -0.2833, 0.4139}, kKnobGrey),
+        parts::VisualOnly(
+            parts::BoxBetween("oven_door_glass", {0.0583, -0.2458, 0.1816}, {0.0593, 0.1867, 0.3654}, kGlass)),
     };
     frame.children.push_back(door);
 
     // The tray inside.
     sim::Body tray;
     tray.name = "oven_tray";
-    tray.geoms = {BoxBetween("oven_tray_plate", {0.1334, -0.2634, 0.2830}, {0.4234, 0.2066, 0.2930}, kTrayGrey)};
+    tray.geoms = {parts::BoxBetween("oven_tray_plate", {0.1334, -0.2634, 0.2830}, {0.4234, 0.2066, 0.2930}, kTrayGrey)};
     frame.children.push_back(tray);
 
     base.children.push_back(frame);

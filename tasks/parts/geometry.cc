@@ -43,6 +43,24 @@ sim::Geom Ellipsoid(const EllipsoidShape& s) {
   return Make(s.name, sim::GeomType::kEllipsoid, s.radii, s.pos, s.quat, s.rgba, s.mass);
 }
 
+sim::Geom BoxBetween(const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi, const sim::Rgba& rgba) {
+  return Box({.name = name, .half = (hi - lo) / 2, .pos = (hi + lo) / 2, .rgba = rgba});
+}
+
+void AddCutBox(sim::Body& body, const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi,
+               const std::array<int, 3>& pieces, const sim::Rgba& rgba) {
+  const sim::Vec3 step = (hi - lo).cwiseQuotient(sim::Vec3(pieces[0], pieces[1], pieces[2]));
+  for (int i = 0; i < pieces[0]; ++i) {
+    for (int j = 0; j < pieces[1]; ++j) {
+      for (int k = 0; k < pieces[2]; ++k) {
+        const sim::Vec3 a = lo + sim::Vec3(i, j, k).cwiseProduct(step);
+        body.geoms.push_back(
+            BoxBetween(name + std::to_string(i) + std::to_string(j) + std::to_string(k), a, a + step, rgba));
+      }
+    }
+  }
+}
+
 sim::Geom VisualOnly(sim::Geom geom) {
   geom.contype = 0;
   geom.conaffinity = 0;

@@ -13,6 +13,7 @@
 // compile time if it has no default (name, the size fields) and a clear exception otherwise.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 
@@ -66,6 +67,13 @@ sim::Geom Cylinder(const CylinderShape& shape);
 sim::Geom Capsule(const CapsuleShape& shape);
 sim::Geom Sphere(const SphereShape& shape);
 sim::Geom Ellipsoid(const EllipsoidShape& shape);
+// A box between two corners, in its body's frame.
+sim::Geom BoxBetween(const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi, const sim::Rgba& rgba);
+// The box between two corners as pieces[0] x pieces[1] x pieces[2] boxes that fill it, named name
+// followed by the piece's three indices. A large fixture cut so (a fridge, a dishwasher) leaves the
+// distractor factor, which keeps off every geom's bounding circle, more of the table.
+void AddCutBox(sim::Body& body, const std::string& name, const sim::Vec3& lo, const sim::Vec3& hi,
+               const std::array<int, 3>& pieces, const sim::Rgba& rgba);
 
 // Roles. A geom is seen and touched unless one of these says otherwise.
 // Only seen, weighing nothing: markers, decorations, target areas.
