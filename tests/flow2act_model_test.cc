@@ -170,12 +170,15 @@ TEST(Flow2ActDrs, ConfigsFromBeforeTheGlobalRuleSwitchKeepFlowRamsRule) {
 // --- (b) the JVP of the full network ------------------------------------------------------------
 
 // Also with the levers that change what the network reads: relative spatial terms (which depend on z
-// smoothly, so the JVP must carry them) and no image tokens.
-class Flow2ActJvp : public ::testing::TestWithParam<std::pair<bool, bool>> {};
+// smoothly, so the JVP must carry them), no image tokens, and the pointer's residual (z - target) / t.
+// (relative_spatial, image_tokens, target_pointer with pointer_residual)
+class Flow2ActJvp : public ::testing::TestWithParam<std::tuple<bool, bool, bool>> {};
 
 TEST_P(Flow2ActJvp, JvpOfTheFullVelocityMatchesFiniteDifferences) {
   Flow2ActConfig config = TinyConfig();
-  std::tie(config.model.relative_spatial, config.model.image_tokens) = GetParam();
+  std::tie(config.model.relative_spatial, config.model.image_tokens, config.model.pointer_residual) = GetParam();
+  config.model.target_pointer = config.model.pointer_residual;
+  config.model.pointer_tokens = 32;
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
   const Checkpoint meta = NewRunMeta(config, demos, 10);
   torch::manual_seed(3);
@@ -210,8 +213,8 @@ TEST_P(Flow2ActJvp, JvpOfTheFullVelocityMatchesFiniteDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Flow2ActModel, Flow2ActJvp,
-                         ::testing::Values(std::make_pair(false, true), std::make_pair(true, true),
-                                           std::make_pair(false, false)));
+                         ::testing::Values(std::make_tuple(false, true, false), std::make_tuple(true, true, false),
+                                           std::make_tuple(false, false, false), std::make_tuple(false, true, true)));
 
 TEST(Flow2ActInputs, RemoveTableDropsTheTablePlaneFromTheCloudOnly) {
   Flow2ActConfig config = TinyConfig();
@@ -293,6 +296,92 @@ TEST(Flow2ActModel, WithoutDrsDiffersFromTheFullModelAtOneStep) {
   const auto with_drs = one_step(true, false), without = one_step(false, false);
   EXPECT_GT((with_drs - without).abs().max().item<double>(), 1e-4);
   EXPECT_LT((one_step(true, true) - without).abs().max().item<double>(), 1e-6);
+}
+
+// target_pointer (a lever beyond the paper): the pointer's target is read from the observation, the
+// velocity head reads the noisy action's offset from it, detached, and only the pointer's own loss
+// (the target's squared distance from the keyframe's position) trains it.
+TEST(Flow2ActModel, TargetPointerIsReadByTheHeadAndTrainedByItsOwnLossOnly) {
+  Flow2ActConfig config = TinyConfig();
+  config.model.target_pointer = true;
+  config.model.pointer_tokens = 32;
+  const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+  const Checkpoint meta = NewRunMeta(config, demos, 10);
+  torch::manual_seed(8);
+  Flow2ActNet net = MakeNetwork(meta);
+  const Batch batch = MakeTrainBatch(demos, meta, 0);
+  const int64_t B = batch.action.size(0);
+  const Context context = net->EncodeContext(batch, batch.backbone);
+  ASSERT_TRUE(context.target.defined());
+  ASSERT_EQ(context.target.size(0), B);
+  ASSERT_EQ(context.target.size(1), 3);
+  torch::manual_seed(9);
+  const auto z = torch::randn({B, kActionDim});
+  const auto t = torch::ones({B}), r = torch::zeros({B});
+  const std::vector<double> global(B, kGlobalRadius);
+  const auto u = net->Velocity(context, z, r, t, global).u;
+  {
+    torch::NoGradGuard no_grad;
+    Context moved = context;
+    moved.target = context.target + 0.5;
+    EXPECT_GT((net->Velocity(moved, z, r, t, global).u - u).abs().max().item<double>(), 1e-5)
+        << "the head reads the target";
+  }
+  net->zero_grad();
+  u.pow(2).sum().backward();
+  int pointer_parameters = 0;
+  for (const auto& p : net->named_parameters()) {
+    if (p.key().rfind("pointer_", 0) != 0) continue;
+    ++pointer_parameters;
+    EXPECT_TRUE(!p.value().grad().defined() || p.value().grad().abs().max().item<double>() == 0)
+        << p.key() << " gets the velocity's gradient";
+  }
+  EXPECT_GT(pointer_parameters, 0);
+
+  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(1e-3));
+  auto generator = at::detail::createCPUGenerator(10);
+  double first = 0, last = 0;
+  for (int step = 0; step < 120; ++step) {
+    StepLoss loss = BatchLoss(net, config, batch, /*drs_active=*/false, generator);
+    if (step == 0) first = loss.pointer_error;
+    last = loss.pointer_error;
+    optimizer.zero_grad();
+    loss.total.backward();
+    optimizer.step();
+  }
+  EXPECT_LT(last, 0.5 * first) << "pointer error " << first << " -> " << last;
+
+  // Without the switch there is no pointer, and the loss reports no pointer error.
+  Flow2ActConfig plain = TinyConfig();
+  const Checkpoint plain_meta = NewRunMeta(plain, demos, 10);
+  Flow2ActNet plain_net = MakeNetwork(plain_meta);
+  EXPECT_FALSE(plain_net->EncodeContext(batch, batch.backbone).target.defined());
+  EXPECT_TRUE(std::isnan(BatchLoss(plain_net, plain, batch, false, generator).pointer_error));
+}
+
+// pointer_residual: the velocity is the straight path's (z - target) / t plus the head's correction, so
+// with the head silenced every sampler lands on the pointer's target, at one step and at several.
+TEST(Flow2ActModel, PointerResidualWithASilentHeadLandsOnTheTarget) {
+  Flow2ActConfig config = TinyConfig();
+  config.model.target_pointer = true;
+  config.model.pointer_residual = true;
+  config.model.pointer_tokens = 32;
+  const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
+  const Checkpoint meta = NewRunMeta(config, demos, 10);
+  torch::manual_seed(11);
+  Flow2ActNet net = MakeNetwork(meta);
+  torch::NoGradGuard no_grad;
+  for (const auto& p : net->named_parameters()) {
+    // The head's last linear layer (velocity_head.4): zero output whatever it reads.
+    if (p.key().rfind("velocity_head.4.", 0) == 0) p.value().zero_();
+  }
+  const Batch batch = MakeTrainBatch(demos, meta, 0);
+  const auto target = net->EncodeContext(batch, batch.backbone).target;
+  for (const int nfe : {1, 2, 4}) {
+    auto generator = at::detail::createCPUGenerator(12);
+    const auto actions = SampleActions(net, batch, nfe, generator).first;
+    EXPECT_LT((actions.index({Slice(), Slice(0, 3)}) - target).abs().max().item<double>(), 1e-5) << nfe << " NFE";
+  }
 }
 
 // --- (f) overfitting a tiny keyframe set ---------------------------------------------------------

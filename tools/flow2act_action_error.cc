@@ -15,6 +15,8 @@
 // same demos (a network that ignores the scene does no better than this). Each
 // action is sampled from the keyframe's observation and the expert's gripper history, the way the
 // flow2act policy samples it in an episode (EMA weights, no augmentation, noise seeded per sample).
+// A checkpoint with model.target_pointer adds a column: how far the pointer's target is from the
+// expert's position (cm), the pointer's own error before the flow.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +37,8 @@ struct ErrorSums {
   int n = 0;
   double position_cm = 0, rotation_deg = 0;
   int within_1cm = 0, within_2cm = 0, open_match = 0, ignore_match = 0;
+  double pointer_cm = 0;
+  bool has_pointer = false;
   std::vector<sim::Vec3> expert_positions;
   void Add(const planner::KeyframeAction& predicted, const planner::KeyframeAction& expert) {
     const double d = 100 * (predicted.position - expert.position).norm();
@@ -55,9 +59,11 @@ struct ErrorSums {
     return sum / n;
   }
   void Print(const std::string& label) const {
-    std::printf("  %-10s %4d %8.2f %6.0f%% %6.0f%% %8.1f %6.0f%% %6.0f%% %8.2f\n", label.c_str(), n, position_cm / n,
+    std::printf("  %-10s %4d %8.2f %6.0f%% %6.0f%% %8.1f %6.0f%% %6.0f%% %8.2f", label.c_str(), n, position_cm / n,
                 100.0 * within_1cm / n, 100.0 * within_2cm / n, rotation_deg / n, 100.0 * open_match / n,
                 100.0 * ignore_match / n, BlindGuessCm());
+    if (has_pointer) std::printf(" %8.2f", pointer_cm / n);
+    std::printf("\n");
   }
 };
 
@@ -103,14 +109,26 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < demos.samples.size(); ++i) {
       const planner::KeyframeAction predicted =
           PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
-      by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]].Add(predicted, *demos.samples[i].action);
+      ErrorSums& sums = by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]];
+      sums.Add(predicted, *demos.samples[i].action);
+      if (meta.config.model.target_pointer) {
+        torch::NoGradGuard no_grad;
+        sim::Rng rng(i);  // PredictAction's feature seed: the same point subset
+        Batch batch = Collate({Featurize(demos.samples[i], meta.config.model, meta.workspace, meta.vocab, {}, rng)});
+        AttachBackboneFeatures(batch, backbone.get());
+        const auto target = meta.workspace.Denormalize(net->EncodeContext(batch, batch.backbone).target)[0];
+        const sim::Vec3 p(target[0].item<double>(), target[1].item<double>(), target[2].item<double>());
+        sums.has_pointer = true;
+        sums.pointer_cm += 100 * (p - demos.samples[i].action->position).norm();
+      }
     }
     std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE%s\n", argv[1],
                 meta.config.model.head.c_str(), static_cast<long long>(meta.step), split.c_str(), argv[2], nfe,
                 global_above > 0 ? (", DRS global above t = " + std::to_string(global_above)).c_str() : "");
     for (const auto& [t, keyframes] : by_task_keyframe) {
-      std::printf("\n%s\n  %-10s %4s %8s %7s %7s %8s %7s %7s %8s\n", tasks[t].c_str(), "keyframe", "n", "pos cm",
-                  "<=1cm", "<=2cm", "rot deg", "open", "ignore", "blind cm");
+      std::printf("\n%s\n  %-10s %4s %8s %7s %7s %8s %7s %7s %8s%s\n", tasks[t].c_str(), "keyframe", "n", "pos cm",
+                  "<=1cm", "<=2cm", "rot deg", "open", "ignore", "blind cm",
+                  meta.config.model.target_pointer ? "  pointer" : "");
       for (const auto& [k, sums] : keyframes) sums.Print(std::to_string(k));
     }
     return 0;

@@ -4,11 +4,12 @@
 # the test scenes against the blind guess (flow2act_action_error). Run from the repository root after
 # scripts/setup.sh; every stage skips what exists, so an interrupted run continues.
 #   experiments/flow2act_cpu_levers/run.sh [WORK_DIR]     (demos and checkpoints, default out/flow2act_cpu_levers)
-# Environment: LEVERS="baseline b_table_128 ..." trains and measures only those (default: all).
+# Environment: LEVERS="baseline b_table_128 ..." trains and measures only those (default: all);
+# MJBENCH and ACTION_ERROR name other binaries (say, copies, so a rebuild cannot swap one mid-training).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-mjbench=build/cli/mjbench
-errors=build/tools/flow2act_action_error
+mjbench=${MJBENCH:-build/cli/mjbench}
+errors=${ACTION_ERROR:-build/tools/flow2act_action_error}
 here=experiments/flow2act_cpu_levers
 work=${1:-out/flow2act_cpu_levers}
 tasks=(open_drawer turn_tap slide_block_to_color_target)
@@ -26,8 +27,9 @@ declare -A config=(
   [b_table_128]=$here/configs/lever_b_table_128.json
   [c_relative]=$here/configs/lever_c_relative.json
   [d_no_images]=$here/configs/lever_d_no_images.json
+  [e_pointer]=$here/configs/lever_e_pointer.json
 )
-levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos}
+levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos e_pointer}
 
 # Two trainings side by side (one torch thread each), then the next two.
 running=0

@@ -82,6 +82,10 @@ void ReadModel(const json& j, const std::string& path, ModelConfig* m) {
   r.Read("remove_table", &m->remove_table);
   r.Read("image_tokens", &m->image_tokens);
   r.Read("relative_spatial", &m->relative_spatial);
+  r.Read("target_pointer", &m->target_pointer);
+  r.Read("pointer_tokens", &m->pointer_tokens);
+  r.Read("pointer_residual", &m->pointer_residual);
+  r.Read("pointer_query", &m->pointer_query);
   r.Read("drs", &m->drs);
   r.Read("drs_r0", &m->drs_r0);
   r.Read("drs_r_min", &m->drs_r_min);
@@ -112,6 +116,7 @@ void ReadObjective(const json& j, const std::string& path, ObjectiveConfig* o) {
   r.Read("flow_matching_time_std", &o->flow_matching_time_std);
   r.Read("open_weight", &o->open_weight);
   r.Read("ignore_collisions_weight", &o->ignore_collisions_weight);
+  r.Read("pointer_weight", &o->pointer_weight);
 }
 
 void ReadAugment(const json& j, const std::string& path, AugmentConfig* a) {
@@ -189,6 +194,10 @@ json ToJson(const Flow2ActConfig& c) {
         {"remove_table", m.remove_table},
         {"image_tokens", m.image_tokens},
         {"relative_spatial", m.relative_spatial},
+        {"target_pointer", m.target_pointer},
+        {"pointer_tokens", m.pointer_tokens},
+        {"pointer_residual", m.pointer_residual},
+        {"pointer_query", m.pointer_query},
         {"drs", m.drs},
         {"drs_r0", m.drs_r0},
         {"drs_r_min", m.drs_r_min},
@@ -213,7 +222,8 @@ json ToJson(const Flow2ActConfig& c) {
         {"flow_matching_time_mean", o.flow_matching_time_mean},
         {"flow_matching_time_std", o.flow_matching_time_std},
         {"open_weight", o.open_weight},
-        {"ignore_collisions_weight", o.ignore_collisions_weight}}},
+        {"ignore_collisions_weight", o.ignore_collisions_weight},
+        {"pointer_weight", o.pointer_weight}}},
       {"train",
        {{"steps", t.steps},
         {"batch", t.batch},
@@ -267,6 +277,13 @@ void Validate(const Flow2ActConfig& c) {
   Require(m.d_model > 0 && m.fusion.layers > 0, "model.d_model and model.fusion.layers must be positive");
   Require(m.points >= m.geo_tokens && m.geo_tokens > 0 && m.group_size > 0,
           "model.points >= model.geo_tokens > 0 and model.group_size > 0 expected");
+  Require(m.pointer_tokens > 0 && m.pointer_tokens <= m.points,
+          "model.pointer_tokens = " + std::to_string(m.pointer_tokens) + "; expected 1..model.points (" +
+              std::to_string(m.points) + ")");
+  Require(!m.pointer_residual || m.target_pointer, "model.pointer_residual needs model.target_pointer");
+  Require(!m.pointer_query || m.target_pointer, "model.pointer_query needs model.target_pointer");
+  Require(c.objective.pointer_weight >= 0,
+          "objective.pointer_weight = " + std::to_string(c.objective.pointer_weight) + "; expected >= 0");
   Require(m.drs_r0 >= m.drs_r_min && m.drs_r_min > 0, "model.drs_r0 >= model.drs_r_min > 0 expected (got " +
                                                           std::to_string(m.drs_r0) + ", " +
                                                           std::to_string(m.drs_r_min) + ")");

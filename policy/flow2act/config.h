@@ -50,6 +50,21 @@ struct ModelConfig {
   bool remove_table = false;      // drop cloud points within 1 cm of the table top (so tokens land on objects)
   bool image_tokens = true;       // false: no semantic tokens (points and their colour only), a diagnostic
   bool relative_spatial = false;  // SG-SSD's spatial term Phi(p - a_pos), a_pos the noisy action's position
+  // A target pointer (model.h): attention over pointer_tokens global geometric tokens, read with the
+  // instruction and the gripper history, whose softmax-weighted centre plus a regressed offset is
+  // trained toward the keyframe's position (objective.pointer_weight); the velocity head reads the noisy
+  // action's offset from it. So the first action can be found as a place in the cloud, not only
+  // regressed from features.
+  bool target_pointer = false;
+  int64_t pointer_tokens = 128;
+  // With target_pointer: the position part of the velocity is the head's output plus (z_pos - target) / t,
+  // the velocity of the straight path between the target and the noise (so with the head at zero every
+  // sampler lands on the target), and the head learns a correction instead of carrying the offset.
+  bool pointer_residual = false;
+  // With target_pointer: each token's score also has a query-key term, the query read from the fused
+  // instruction and history tokens (so "the left tap" can select the red cap's tokens multiplicatively,
+  // where a linear score of the fused tokens must learn that interaction inside one attention layer).
+  bool pointer_query = false;
   // Dynamic Radius Schedule, in normalised workspace units ([-1, 1]).
   bool drs = true;
   double drs_r0 = 1.2;  // FlowRAM's effective radius
@@ -86,6 +101,7 @@ struct ObjectiveConfig {
   double flow_matching_time_std = 1.0;
   double open_weight = 1.0;
   double ignore_collisions_weight = 0.5;
+  double pointer_weight = 1.0;  // model.target_pointer: squared error of the pointer's target (normalised units)
 };
 
 struct AugmentConfig {

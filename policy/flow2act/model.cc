@@ -12,6 +12,7 @@ namespace nn = torch::nn;
 using torch::indexing::Slice;
 
 constexpr int64_t kTimeFrequencies = 32;
+constexpr double kPointerResidualMinTime = 0.05;
 
 nn::Sequential Mlp(int64_t in, int64_t hidden, int64_t out) {
   return nn::Sequential(nn::Linear(in, hidden), nn::SiLU(), nn::Linear(hidden, hidden), nn::SiLU(),
@@ -113,8 +114,55 @@ Flow2ActNetImpl::Flow2ActNetImpl(const ModelConfig& config, int64_t vocab_size, 
   fusion_ = register_module("fusion", MakeFusion(FusionOptionsFrom(config.fusion, D)));
   // The head also sees the noisy action itself: at t = 1 the target e - a is linear in z, which the head can then
   // pass through directly instead of carrying every noise coordinate through the fusion.
-  velocity_head_ = register_module("velocity_head", Mlp(2 * D + kActionDim, config.head_hidden, kActionDim));
+  // target_pointer adds the noisy action's offset from the pointer's target to the head's input.
+  const int64_t pointer_inputs = config.target_pointer ? 3 : 0;
+  velocity_head_ =
+      register_module("velocity_head", Mlp(2 * D + kActionDim + pointer_inputs, config.head_hidden, kActionDim));
   binary_head_ = register_module("binary_head", Mlp(D, config.head_hidden, 2));
+  if (config.target_pointer) {
+    pointer_encoder_ = register_module("pointer_encoder", PointEncoder(D));
+    FusionOptions pointer_options;
+    pointer_options.kind = "attention";  // every token reads the instruction, and the instruction every token
+    pointer_options.d_model = D;
+    pointer_options.layers = 1;
+    pointer_options.heads = config.fusion.heads;
+    pointer_fusion_ = register_module("pointer_fusion", MakeFusion(pointer_options));
+    pointer_score_ = register_module("pointer_score", nn::Linear(D, 1));
+    if (config.pointer_query) {
+      pointer_query_ = register_module("pointer_query", nn::Linear(D, D));
+      pointer_key_ = register_module("pointer_key", nn::Linear(D, D));
+    }
+    pointer_offset_ = register_module("pointer_offset", Mlp(D, config.head_hidden, 3));
+  }
+}
+
+torch::Tensor Flow2ActNetImpl::PointTarget(const torch::Tensor& points, const torch::Tensor& text,
+                                           const torch::Tensor& history, const torch::Tensor& history_pos) {
+  const int64_t B = points.size(0), T = text.size(1), H = history.size(1);
+  // The global view: every point a candidate, whatever the noise (the crop centre is ignored).
+  const PointGroups groups =
+      GroupPoints(points, torch::zeros({B, 3}, points.options()), std::vector<double>(B, kGlobalRadius),
+                  config_.pointer_tokens, config_.group_size);
+  const auto [tokens, centres] = pointer_encoder_->forward(points, groups.centres, groups.groups);
+  const int64_t M = tokens.size(1);
+  const auto zeros3 = torch::zeros({B, T, 3}, points.options());
+  const auto fused = pointer_fusion_->forward(
+      torch::cat({tokens, text, history}, 1), torch::cat({centres, zeros3, history_pos}, 1),
+      torch::cat({torch::ones({B, M}, points.options()), torch::zeros({B, T}, points.options()),
+                  torch::ones({B, H}, points.options())},
+                 1));
+  const auto on_points = fused.index({Slice(), Slice(0, M)});  // [B, M, D]
+  auto scores = pointer_score_(on_points).squeeze(-1);         // [B, M]
+  if (pointer_query_) {
+    // The query is the mean of the fused instruction and history tokens.
+    const auto query = pointer_query_(fused.index({Slice(), Slice(M, torch::indexing::None)}).mean(1));  // [B, D]
+    const auto keys = pointer_key_(on_points);                                                           // [B, M, D]
+    scores = scores + (keys * query.unsqueeze(1)).sum(-1) / std::sqrt(static_cast<double>(keys.size(-1)));
+  }
+  const auto weights = torch::softmax(scores, 1);                            // [B, M]
+  const auto pointed = (weights.unsqueeze(-1) * centres).sum(1);             // [B, 3]
+  const auto pointed_features = (weights.unsqueeze(-1) * on_points).sum(1);  // [B, D]
+  return pointed + pointer_offset_->forward(pointed_features);
 }
 
 torch::Tensor Flow2ActNetImpl::TimeEmbedding(const torch::Tensor& r, const torch::Tensor& t) {
@@ -166,6 +214,8 @@ Context Flow2ActNetImpl::EncodeContext(const Batch& batch, const torch::Tensor& 
       torch::cat({patches->patch_pos, zeros3(T), batch.history.index({Slice(), Slice(), Slice(0, 3)}), zeros3(1)}, 1);
   c.has = torch::cat({patches->patch_has, none(T), torch::ones({B, H}, semantic.options()), none(1)}, 1);
   c.points = batch.points;
+  if (config_.target_pointer)
+    c.target = PointTarget(batch.points, text, history, batch.history.index({Slice(), Slice(), Slice(0, 3)}));
   return c;
 }
 
@@ -192,7 +242,17 @@ VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Te
   const auto fused = fusion_->forward(tokens, positions, has);
   const int64_t L = fused.size(1);
   VelocityOutput out;
-  out.u = velocity_head_->forward(torch::cat({fused.select(1, L - 1), time, z}, -1));
+  std::vector<torch::Tensor> head_inputs{fused.select(1, L - 1), time, z};
+  if (context.target.defined()) head_inputs.push_back(position - context.target.detach());
+  out.u = velocity_head_->forward(torch::cat(head_inputs, -1));
+  if (config_.pointer_residual) {
+    // The straight path from the target to the noise has velocity (z - target) / t at every (r, t), so the head
+    // learns only a correction, at any number of steps. Below t = 0.05 the factor stops growing (every sampler up
+    // to 20 steps evaluates at t >= 0.05), so a pointer off by d costs the head at most 20 d near the data.
+    const auto rate = 1.0 / torch::clamp_min(t, kPointerResidualMinTime).unsqueeze(-1);
+    const auto prior = (position - context.target.detach()) * rate;
+    out.u = out.u + torch::cat({prior, torch::zeros({B, kActionDim - 3}, z.options())}, -1);
+  }
   return out;
 }
 

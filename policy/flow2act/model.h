@@ -17,6 +17,13 @@
 // Split in calls because only Velocity depends on (z, r, t): EncodeContext and ObservationLogits run
 // once per observation, Velocity once per network evaluation (and inside the MeanFlow JVP).
 // Geometric tokens are in Velocity because DRS crops the cloud around the noisy action's position.
+//
+// model.target_pointer (an extension beyond the paper, experiments/flow2act_cpu_levers): EncodeContext
+// also encodes the whole cloud into pointer tokens, fuses them with the instruction and the gripper history
+// (one attention layer), and points: the softmax over the tokens weights their centres, and an offset
+// regressed from the pointed features is added. The trainer pulls that target toward the keyframe's
+// position; the velocity head reads the noisy action's offset from it (detached, so the flow loss leaves the
+// pointer to its own objective). It depends on the observation only, like the binary heads.
 #pragma once
 
 #include <cstdint>
@@ -65,6 +72,7 @@ struct Context {
   torch::Tensor has;        // [Bt, Lc]
   int64_t semantic = 0;     // how many of the tokens are semantic (they lead)
   torch::Tensor points;     // [Bt, N, 6] for the geometric tokens
+  torch::Tensor target;     // [Bt, 3] the pointer's target (normalised position); undefined without target_pointer
 };
 
 struct VelocityOutput {
@@ -89,6 +97,9 @@ class Flow2ActNetImpl : public torch::nn::Module {
 
  private:
   torch::Tensor TimeEmbedding(const torch::Tensor& r, const torch::Tensor& t);
+  // The target pointer's position [Bt, 3] from the cloud and the (unfused) text and history tokens.
+  torch::Tensor PointTarget(const torch::Tensor& points, const torch::Tensor& text, const torch::Tensor& history,
+                            const torch::Tensor& history_pos);
 
   ModelConfig config_;
   ScratchEncoder scratch_{nullptr};
@@ -106,6 +117,11 @@ class Flow2ActNetImpl : public torch::nn::Module {
   std::shared_ptr<TokenFusion> fusion_;
   torch::nn::Sequential velocity_head_{nullptr};
   torch::nn::Sequential binary_head_{nullptr};
+  PointEncoder pointer_encoder_{nullptr};  // target_pointer only
+  std::shared_ptr<TokenFusion> pointer_fusion_;
+  torch::nn::Linear pointer_score_{nullptr};
+  torch::nn::Linear pointer_query_{nullptr}, pointer_key_{nullptr};  // pointer_query only
+  torch::nn::Sequential pointer_offset_{nullptr};
 };
 TORCH_MODULE(Flow2ActNet);
 

@@ -108,7 +108,7 @@ void CheckRunFolder(const std::string& dir, bool resume) {
 // redone); a row is labelled with the number of steps done, so row `step` is the checkpoint's own
 // and stays. Rewritten whole (a crash leaves the old curve), then appended to row by row.
 void StartLossCurve(const std::string& path, int64_t step) {
-  std::string text = "step,loss,flow_loss,flow_error,open_bce,ignore_bce,lr,drs_active,samples_per_s\n";
+  std::string text = "step,loss,flow_loss,flow_error,open_bce,ignore_bce,lr,drs_active,samples_per_s,pointer_error\n";
   if (step > 0 && fs::exists(path)) {
     std::ifstream in(path);
     std::string line;
@@ -225,6 +225,13 @@ StepLoss BatchLoss(Flow2ActNet& model, const Flow2ActConfig& config, const Batch
   StepLoss out;
   out.total =
       flow.loss + config.objective.open_weight * open_bce + config.objective.ignore_collisions_weight * ignore_bce;
+  if (context.target.defined()) {
+    // The pointer is trained toward the keyframe's position only by this term (the head reads it detached).
+    const auto distance =
+        (context.target - x.index({torch::indexing::Slice(), torch::indexing::Slice(0, 3)})).pow(2).sum(-1);
+    out.total = out.total + config.objective.pointer_weight * distance.mean();
+    out.pointer_error = distance.sqrt().mean().item<double>();
+  }
   out.flow = flow.loss.item<double>();
   out.flow_error = flow.raw_error.mean().item<double>();
   out.open_bce = open_bce.item<double>();
@@ -436,12 +443,14 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
     loss.total.backward();
     // Means over the ranks (each rank's loss is the mean over its equal slice, so these are the means over
     // the global batch); checked after the all-reduce so that every rank stops at the same step.
-    std::vector<double> stats{loss.total.item<double>(), loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce};
+    std::vector<double> stats{loss.total.item<double>(), loss.flow,         loss.flow_error, loss.open_bce,
+                              loss.ignore_bce,           loss.pointer_error};
     if (group) group->AverageGradients(model->parameters(), stats);
     loss.flow = stats[1];
     loss.flow_error = stats[2];
     loss.open_bce = stats[3];
     loss.ignore_bce = stats[4];
+    loss.pointer_error = stats[5];
     if (!std::isfinite(stats[0])) {
       throw std::runtime_error("train: loss is not finite at step " + std::to_string(step) +
                                " (lower train.lr or check the demos)");
@@ -467,19 +476,22 @@ TrainSummary Train(const Flow2ActConfig& config, const DemoSet& demos, const Tra
       interval_start = now;
       interval_samples = 0;
       char row[256];
-      std::snprintf(row, sizeof(row), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%d,%.1f", static_cast<long long>(meta.step),
-                    last_loss, loss.flow, loss.flow_error, loss.open_bce, loss.ignore_bce, lr, drs_active ? 1 : 0,
-                    rate);
+      std::snprintf(row, sizeof(row), "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.3e,%d,%.1f,%.6f",
+                    static_cast<long long>(meta.step), last_loss, loss.flow, loss.flow_error, loss.open_bce,
+                    loss.ignore_bce, lr, drs_active ? 1 : 0, rate, loss.pointer_error);
       csv->Write(std::string(row) + "\n");
       if (options.progress) {
         const double elapsed = std::chrono::duration<double>(now - start).count();
         const double eta =
             elapsed / static_cast<double>(meta.step - first_step) * static_cast<double>(total - meta.step);
+        char pointer[48] = "";
+        if (std::isfinite(loss.pointer_error))
+          std::snprintf(pointer, sizeof(pointer), "  pointer %.3f", loss.pointer_error);
         std::fprintf(stderr,
-                     "step %lld/%lld  loss %.4f  flow err %.4f  open %.3f  ign %.3f  lr %.2e  %s  %.1f samples/s  "
+                     "step %lld/%lld  loss %.4f  flow err %.4f  open %.3f  ign %.3f%s  lr %.2e  %s  %.1f samples/s  "
                      "ETA %.0f s\n",
                      static_cast<long long>(meta.step), static_cast<long long>(total), last_loss, loss.flow_error,
-                     loss.open_bce, loss.ignore_bce, lr, drs_active ? "DRS" : "global", rate, eta);
+                     loss.open_bce, loss.ignore_bce, pointer, lr, drs_active ? "DRS" : "global", rate, eta);
       }
       summary.samples_per_second = rate;
     }

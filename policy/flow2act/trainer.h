@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ struct StepLoss {
   double flow_error = 0;  // mean squared error of u before weighting
   double open_bce = 0;
   double ignore_bce = 0;
+  // model.target_pointer: mean distance of the pointer's target from the keyframe's position (normalised
+  // units); NaN without a pointer.
+  double pointer_error = std::numeric_limits<double>::quiet_NaN();
 };
 // The training loss of a batch (used by the trainer and by tests): context once, then the MeanFlow
 // or flow-matching objective with DRS radii from each sample's t.
