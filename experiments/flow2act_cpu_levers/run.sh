@@ -28,8 +28,10 @@ declare -A config=(
   [c_relative]=$here/configs/lever_c_relative.json
   [d_no_images]=$here/configs/lever_d_no_images.json
   [e_pointer]=$here/configs/lever_e_pointer.json
+  [f_pointer_residual]=$here/configs/lever_f_pointer_residual.json
+  [g_pointer_query]=$here/configs/lever_g_pointer_query.json
 )
-levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos e_pointer}
+levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos e_pointer f_pointer_residual g_pointer_query}
 
 # Two trainings side by side (one torch thread each), then the next two.
 running=0
@@ -54,3 +56,17 @@ for lever in $levers; do
       > "$here/action_errors/${lever}_nfe1_$split.txt"
   done
 done
+
+# The pointer levers' episodes: few_shot_3's 25 test scenes per task (one training seed), at 1, 2, 4 and
+# 16 NFE, then their table beside flow2act_cpu's random and oracle records.
+protocol=experiments/flow2act_cpu/few_shot_3.json
+for lever in $levers; do
+  case $lever in f_pointer_residual | g_pointer_query) ;; *) continue ;; esac
+  for k in 1 2 4 16; do
+    sweep "${lever}_nfe$k" --policy flow2act --method "Flow2Act + pointer (${lever%%_*})" \
+      --checkpoint "$work/runs/$lever/checkpoint.pt" --nfe "$k"
+  done
+done
+if [ -d "$here/records" ]; then
+  "$mjbench" tables "$here"/records/* experiments/flow2act_cpu/records/{random,oracle} --out "$here/tables.md"
+fi
