@@ -30,8 +30,10 @@ declare -A config=(
   [e_pointer]=$here/configs/lever_e_pointer.json
   [f_pointer_residual]=$here/configs/lever_f_pointer_residual.json
   [g_pointer_query]=$here/configs/lever_g_pointer_query.json
+  [f_pointer_residual_flowmatch]=$here/configs/lever_f_pointer_residual_flowmatch.json
 )
-levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos e_pointer f_pointer_residual g_pointer_query}
+levers=${LEVERS:-baseline b_table_128 c_relative d_no_images a_100_demos e_pointer f_pointer_residual g_pointer_query
+  f_pointer_residual_flowmatch}
 
 # Two trainings side by side (one torch thread each), then the next two.
 running=0
@@ -61,10 +63,13 @@ done
 # 16 NFE, then their table beside flow2act_cpu's random and oracle records.
 protocol=experiments/flow2act_cpu/few_shot_3.json
 for lever in $levers; do
-  case $lever in f_pointer_residual | g_pointer_query) ;; *) continue ;; esac
+  case $lever in
+    f_pointer_residual | g_pointer_query) policy=flow2act method="Flow2Act + pointer (${lever%%_*})" ;;
+    f_pointer_residual_flowmatch) policy=flowmatch method="Flow matching + pointer (f)" ;;
+    *) continue ;;
+  esac
   for k in 1 2 4 16; do
-    sweep "${lever}_nfe$k" --policy flow2act --method "Flow2Act + pointer (${lever%%_*})" \
-      --checkpoint "$work/runs/$lever/checkpoint.pt" --nfe "$k"
+    sweep "${lever}_nfe$k" --policy "$policy" --method "$method" --checkpoint "$work/runs/$lever/checkpoint.pt" --nfe "$k"
   done
 done
 if [ -d "$here/records" ]; then
