@@ -44,6 +44,15 @@ Flow2ActConfig TinyConfig() {
   return c;
 }
 
+// TinyConfig with the target pointer (32 pointer tokens), its residual when asked.
+Flow2ActConfig PointerConfig(bool residual) {
+  Flow2ActConfig c = TinyConfig();
+  c.model.target_pointer = true;
+  c.model.pointer_residual = residual;
+  c.model.pointer_tokens = 32;
+  return c;
+}
+
 // Expert demos of close_jar (front camera), recorded once for all tests.
 const std::string& DemoDir() {
   static const std::string dir = [] {
@@ -302,9 +311,7 @@ TEST(Flow2ActModel, WithoutDrsDiffersFromTheFullModelAtOneStep) {
 // velocity head reads the noisy action's offset from it, detached, and only the pointer's own loss
 // (the target's squared distance from the keyframe's position) trains it.
 TEST(Flow2ActModel, TargetPointerIsReadByTheHeadAndTrainedByItsOwnLossOnly) {
-  Flow2ActConfig config = TinyConfig();
-  config.model.target_pointer = true;
-  config.model.pointer_tokens = 32;
+  const Flow2ActConfig config = PointerConfig(/*residual=*/false);
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
   const Checkpoint meta = NewRunMeta(config, demos, 10);
   torch::manual_seed(8);
@@ -362,10 +369,7 @@ TEST(Flow2ActModel, TargetPointerIsReadByTheHeadAndTrainedByItsOwnLossOnly) {
 // pointer_residual: the velocity is the straight path's (z - target) / t plus the head's correction, so
 // with the head silenced every sampler lands on the pointer's target, at one step and at several.
 TEST(Flow2ActModel, PointerResidualWithASilentHeadLandsOnTheTarget) {
-  Flow2ActConfig config = TinyConfig();
-  config.model.target_pointer = true;
-  config.model.pointer_residual = true;
-  config.model.pointer_tokens = 32;
+  const Flow2ActConfig config = PointerConfig(/*residual=*/true);
   const DemoSet demos = LoadDemoSet(DemoDir(), {"close_jar"}, config.model, 1);
   const Checkpoint meta = NewRunMeta(config, demos, 10);
   torch::manual_seed(11);

@@ -243,14 +243,16 @@ VelocityOutput Flow2ActNetImpl::Velocity(const Context& context, const torch::Te
   const int64_t L = fused.size(1);
   VelocityOutput out;
   std::vector<torch::Tensor> head_inputs{fused.select(1, L - 1), time, z};
-  if (context.target.defined()) head_inputs.push_back(position - context.target.detach());
+  // target_pointer: the noisy action's offset from the pointer's target, detached (model.h).
+  const torch::Tensor from_target = context.target.defined() ? position - context.target.detach() : torch::Tensor();
+  if (from_target.defined()) head_inputs.push_back(from_target);
   out.u = velocity_head_->forward(torch::cat(head_inputs, -1));
   if (config_.pointer_residual) {
     // The straight path from the target to the noise has velocity (z - target) / t at every (r, t), so the head
     // learns only a correction, at any number of steps. Below t = 0.05 the factor stops growing (every sampler up
     // to 20 steps evaluates at t >= 0.05), so a pointer off by d costs the head at most 20 d near the data.
     const auto rate = 1.0 / torch::clamp_min(t, kPointerResidualMinTime).unsqueeze(-1);
-    const auto prior = (position - context.target.detach()) * rate;
+    const auto prior = from_target * rate;
     out.u = out.u + torch::cat({prior, torch::zeros({B, kActionDim - 3}, z.options())}, -1);
   }
   return out;
