@@ -64,6 +64,7 @@ fuzz_one() {
     extra=(-use_value_profile=1)
   fi
   mkdir -p "$out/corpus/$t"
+  touch "$out/$t.started"  # the inputs this run writes are the newer ones
   # -timeout: an input that takes 20 s is a hang; -rss_limit_mb: one that needs 2 GB is a failure.
   if "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
     -artifact_prefix="$out/$t-" "$out/corpus/$t" "fuzz/corpus/$t" > "$out/$t.log" 2>&1; then
@@ -95,8 +96,14 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t: ${runs:-?} executions in $seconds s ($corpus): ok"
   else
     echo "fuzz: $t: FAILED after ${runs:-?} executions ($corpus)"
-    grep -m1 -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:|==ERROR|Test unit written' "$log" || true
-    tail -40 "$log"
+    # The report from its first line on (the stack is what says where), then the input itself, so a
+    # failure seen only in CI's log can be reproduced: in base64 (`base64 -d`), whole up to 8 KiB.
+    sed -n '/ERROR: \(AddressSanitizer\|LeakSanitizer\|libFuzzer\)\|runtime error:/,$p' "$log" | grep -v '^  0x' | head -60
+    find "$out" -maxdepth 1 -type f -name "$t-*-*" -newer "$out/$t.started" | while read -r crash; do
+      size=$(stat -c %s "$crash")
+      echo "fuzz: $t: input $crash ($size bytes$( ((size > 8192)) && echo ', the first 8 KiB')), in base64:"
+      head -c 8192 "$crash" | base64
+    done
   fi
 done
 if ((${#failed[@]})); then

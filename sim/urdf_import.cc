@@ -1,10 +1,13 @@
 #include "sim/urdf_import.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -58,6 +61,53 @@ Mesh LoadMeshFile(const std::string& path, const Vec3& scale, const std::string&
   return mesh;
 }
 
+// The byte offset of the first thing in `text` that is not UTF-8 (a NUL, a stray continuation byte,
+// a lead byte without its continuation bytes, an overlong form, a surrogate or a code point above
+// U+10FFFF), and what it is; nullopt for valid UTF-8. Why the import checks this before urdfdom:
+// urdfdom parses with TinyXML 2.6, which in a document declared UTF-8 steps over a lead byte's
+// whole sequence without looking, so a lead byte in the last three bytes takes it past the string's
+// terminator into whatever memory follows (found by fuzz/urdf_import_fuzz.cc; a NUL inside the
+// text ends TinyXML's string the same way and would silently cut the robot short).
+std::optional<std::pair<size_t, std::string>> FirstNonUtf8(const std::string& text) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char lead = bytes[i];
+    if (lead == 0) return std::make_pair(i, std::string("a NUL byte"));
+    if (lead < 0x80) {
+      ++i;
+      continue;
+    }
+    // Lead byte -> sequence length and the range its second byte must be in (RFC 3629, table 3-7 of
+    // the Unicode standard); the other continuation bytes are 0x80-0xBF.
+    size_t length = 0;
+    unsigned char second_min = 0x80, second_max = 0xBF;
+    if (lead >= 0xC2 && lead <= 0xDF) {
+      length = 2;
+    } else if (lead >= 0xE0 && lead <= 0xEF) {
+      length = 3;
+      if (lead == 0xE0) second_min = 0xA0;  // overlong
+      if (lead == 0xED) second_max = 0x9F;  // surrogates
+    } else if (lead >= 0xF0 && lead <= 0xF4) {
+      length = 4;
+      if (lead == 0xF0) second_min = 0x90;  // overlong
+      if (lead == 0xF4) second_max = 0x8F;  // above U+10FFFF
+    }
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", lead);
+    if (length == 0) return std::make_pair(i, "byte " + std::string(hex) + ", which cannot start a UTF-8 character");
+    for (size_t k = 1; k < length; ++k) {
+      const unsigned char lo = k == 1 ? second_min : 0x80, hi = k == 1 ? second_max : 0xBF;
+      if (i + k >= n || bytes[i + k] < lo || bytes[i + k] > hi) {
+        return std::make_pair(i, "byte " + std::string(hex) + ", a UTF-8 lead byte without its " +
+                                     std::to_string(length - 1) + " continuation byte(s)");
+      }
+    }
+    i += length;
+  }
+  return std::nullopt;
+}
+
 class Importer {
  public:
   // `path` names the URDF in errors; mesh file names resolve against `dir`.
@@ -65,6 +115,10 @@ class Importer {
       : path_(path), dir_(dir), options_(options) {}
 
   ImportedRobot Run(const std::string& xml) {
+    if (const auto bad = FirstNonUtf8(xml)) {
+      throw std::runtime_error("URDF file '" + path_ + "': offset " + std::to_string(bad->first) + " holds " +
+                               bad->second + "; expected UTF-8 text");
+    }
     urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
     if (!model) throw std::runtime_error("URDF file '" + path_ + "' could not be parsed (see urdfdom's message above)");
     urdf::LinkConstSharedPtr root = model->getRoot();

@@ -192,6 +192,42 @@ TEST(SceneTest, UrdfFromAStringImportsLikeTheFile) {
   }
 }
 
+// TinyXML 2.6 (urdfdom's parser) steps over a UTF-8 lead byte's whole sequence, so a lead byte at the
+// end of the text took it past the terminator (fuzz/urdf_import_fuzz.cc, a heap overflow in CI):
+// text that is not UTF-8 is refused before it is parsed, naming where; UTF-8 text still imports.
+TEST(SceneTest, UrdfTextThatIsNotUtf8IsRefusedNamingTheOffset) {
+  const std::string head = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<robot name=\"r";
+  const std::string tail = "\"><link name=\"only\"/></robot>";
+  struct Case {
+    std::string text;
+    size_t offset;
+    std::string what;
+  };
+  const std::vector<Case> cases = {
+      {head + "\xF0", head.size(), "byte 0xF0, a UTF-8 lead byte without its 3 continuation byte(s)"},
+      {head + "\xC3" + tail, head.size(), "byte 0xC3, a UTF-8 lead byte without its 1 continuation byte(s)"},
+      {head + "\xE2\x82" + tail, head.size(), "byte 0xE2, a UTF-8 lead byte without its 2"},
+      {head + "\x80" + tail, head.size(), "byte 0x80, which cannot start a UTF-8 character"},
+      {head + "\xC0\xAF" + tail, head.size(), "byte 0xC0, which cannot start"},     // overlong '/'
+      {head + "\xED\xA0\x80" + tail, head.size(), "byte 0xED, a UTF-8 lead byte"},  // a surrogate
+      {head + std::string(1, '\0') + tail, head.size(), "a NUL byte"},
+  };
+  for (const Case& c : cases) {
+    try {
+      ImportUrdfString(c.text, "/", "bytes.urdf");
+      ADD_FAILURE() << "imported text with " << c.what;
+    } catch (const std::runtime_error& e) {
+      const std::string expected = "'bytes.urdf': offset " + std::to_string(c.offset) + " holds " + c.what;
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("expected UTF-8 text"), std::string::npos) << e.what();
+    }
+  }
+  // Two-, three- and four-byte characters are text like any other.
+  const ImportedRobot robot = ImportUrdfString(head + "\xC3\xA9\xE2\x82\xAC\xF0\x9F\xA4\x96" + tail, "/", "utf8.urdf");
+  EXPECT_EQ(robot.name, "r\xC3\xA9\xE2\x82\xAC\xF0\x9F\xA4\x96");
+  EXPECT_EQ(robot.links, std::vector<std::string>{"only"});
+}
+
 TEST(SceneTest, MujocoErrorsBecomeExceptions) {
   InstallMujocoHandlers();
   EXPECT_THROW(RunGuarded([] { mju_error("deliberate"); }), MujocoError);
