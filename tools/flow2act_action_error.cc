@@ -3,7 +3,11 @@
 // demos and on held-out ones (`mjbench demos --split test` records the sweep's test scenes) to tell
 // under-fitting from failing to generalise. Prints figures; asserts nothing.
 //
-//   flow2act_action_error [--drs-global-above T] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
+//   flow2act_action_error [--drs-global-above T] [--samples CSV] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
+//
+// --samples CSV also writes one row per sample (task, keyframe, instruction, expert, predicted and
+// pointer positions in metres): what the means hide, say whether a task's errors are one spread or
+// two clusters (the right target and a wrong one).
 //
 // --drs-global-above T evaluates the same weights with FlowRAM's rule (model.drs_global_at_high_noise,
 // the crop global above noise level T) whatever the checkpoint was trained with: how much of a
@@ -20,7 +24,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -71,20 +77,26 @@ struct ErrorSums {
 
 int main(int argc, char** argv) {
   double global_above = -1;
-  if (argc >= 3 && std::string(argv[1]) == "--drs-global-above") {
-    char* end = nullptr;
-    global_above = std::strtod(argv[2], &end);
-    if (*end || !(global_above > 0 && global_above <= 1)) {
-      std::fprintf(stderr, "flow2act_action_error: --drs-global-above '%s'; expected a noise level in (0, 1]\n",
-                   argv[2]);
-      return 2;
+  std::string samples_path;
+  while (argc >= 3 && (std::string(argv[1]) == "--drs-global-above" || std::string(argv[1]) == "--samples")) {
+    if (std::string(argv[1]) == "--samples") {
+      samples_path = argv[2];
+    } else {
+      char* end = nullptr;
+      global_above = std::strtod(argv[2], &end);
+      if (*end || !(global_above > 0 && global_above <= 1)) {
+        std::fprintf(stderr, "flow2act_action_error: --drs-global-above '%s'; expected a noise level in (0, 1]\n",
+                     argv[2]);
+        return 2;
+      }
     }
     argv[2] = argv[0];
     argv += 2;
     argc -= 2;
   }
   if (argc < 6) {
-    std::fprintf(stderr, "usage: %s [--drs-global-above T] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [--drs-global-above T] [--samples CSV] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...\n",
+                 argv[0]);
     return 2;
   }
   try {
@@ -105,12 +117,21 @@ int main(int argc, char** argv) {
     const DemoSet demos = LoadDemoSet(argv[2], tasks, meta.config.model, -1, split);
     const auto backbone = MakeFrozenBackbone(meta.config.model);
 
+    std::ofstream samples_csv;
+    if (!samples_path.empty()) {
+      samples_csv.open(samples_path);
+      if (!samples_csv) throw std::runtime_error("--samples '" + samples_path + "' cannot be written");
+      samples_csv << "task,keyframe,instruction,expert_x,expert_y,expert_z,predicted_x,predicted_y,predicted_z,"
+                     "pointer_x,pointer_y,pointer_z\n";
+      samples_csv.precision(9);
+    }
     std::map<int, std::map<int, ErrorSums>> by_task_keyframe;
     for (size_t i = 0; i < demos.samples.size(); ++i) {
       const planner::KeyframeAction predicted =
           PredictAction(net, meta, backbone.get(), demos.samples[i], nfe, i, 1000 + i);
       ErrorSums& sums = by_task_keyframe[demos.sample_task[i]][demos.sample_keyframe[i]];
       sums.Add(predicted, *demos.samples[i].action);
+      sim::Vec3 pointer = sim::Vec3::Constant(std::nan(""));
       if (meta.config.model.target_pointer) {
         torch::NoGradGuard no_grad;
         sim::Rng rng(i);  // PredictAction's feature seed: the same point subset
@@ -120,6 +141,15 @@ int main(int argc, char** argv) {
         const sim::Vec3 p(target[0].item<double>(), target[1].item<double>(), target[2].item<double>());
         sums.has_pointer = true;
         sums.pointer_cm += 100 * (p - demos.samples[i].action->position).norm();
+        pointer = p;
+      }
+      if (samples_csv.is_open()) {
+        const std::string& instruction = demos.samples[i].instructions.empty() ? "" : demos.samples[i].instructions[0];
+        samples_csv << tasks[demos.sample_task[i]] << ',' << demos.sample_keyframe[i] << ",\"" << instruction << '"';
+        for (const sim::Vec3& v : {demos.samples[i].action->position, predicted.position, pointer}) {
+          samples_csv << ',' << v.x() << ',' << v.y() << ',' << v.z();
+        }
+        samples_csv << '\n';
       }
     }
     std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE%s\n", argv[1],

@@ -15,7 +15,7 @@ source experiments/experiment.sh
 demos
 
 # The three trainings run side by side (one torch thread each); same steps, batch and seed.
-configs=policy/configs
+configs=$here/configs  # the CPU configs as they were before the target pointer (README)
 train flow2act $configs/flow2act_cpu.json & train flowmatch $configs/flow2act_cpu_wo_meanflow.json &
 train wo_drs $configs/flow2act_cpu_wo_drs.json &
 wait

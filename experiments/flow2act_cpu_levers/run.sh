@@ -20,10 +20,12 @@ demos            # 20 training demos per task (the few-shot count)
 demos test 25    # the sweeps' 25 test scenes per task (split test, base seed 0), as expert demos
 work=$work/hundred demos train 100  # lever a: multi_task_18's count
 
-# Lever name -> config; every config is flow2act_cpu.json with one change (configs/).
+# Lever name -> config; every config is the CPU config the levers started from
+# (experiments/flow2act_cpu/configs/flow2act_cpu.json, the paper's model) with one change (configs/).
+base=experiments/flow2act_cpu/configs/flow2act_cpu.json
 declare -A config=(
-  [baseline]=policy/configs/flow2act_cpu.json
-  [a_100_demos]=policy/configs/flow2act_cpu.json
+  [baseline]=$base
+  [a_100_demos]=$base
   [b_table_128]=$here/configs/lever_b_table_128.json
   [c_relative]=$here/configs/lever_c_relative.json
   [d_no_images]=$here/configs/lever_d_no_images.json
