@@ -13,7 +13,8 @@ namespace mjbench::results {
 
 // Grouped bars: one group per column of the table (Avg. columns excluded), one bar per row.
 std::string BarChartSvg(const Table& table);
-// Success (%) averaged over every task against nfe, one line per method; "" without nfe records.
+// Success (%) averaged over every task against nfe, one line per method, with error bars of +- the
+// population standard deviation over seed indexes where they differ; "" without nfe records.
 std::string NfeChartSvg(const std::vector<benchmark::EpisodeRecord>& records);
 // Writes DIR/success_<protocol>.svg per protocol and DIR/success_vs_nfe.svg when there is nfe
 // data; returns the files written.

@@ -2,8 +2,8 @@
 # Sets mjbench up and runs the main job: a short version of the whole loop on one task of the
 # few-shot suite (front camera, 128x128). It records 20 expert demos of turn_tap, trains Flow2Act
 # (policy/configs/flow2act_cpu.json) for 600 steps, evaluates it at 1 network evaluation per action
-# beside the oracle on 10 test episodes each, and prints the table. About six minutes on 2 cores
-# after the build. Each stage is skipped when its output exists (delete out/demo to start over).
+# beside the oracle on 10 test episodes each, and prints the table. About a quarter of an hour on
+# 2 cores after the build (README). Each stage is skipped when its output exists (delete out/demo to start over).
 # The experiment at the real CPU scale, with its commands: experiments/flow2act_cpu/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -127,6 +127,15 @@ TEST(TablesTest, OptionsMakeSeparateRows) {
   const std::string svg = NfeChartSvg(v);
   EXPECT_TRUE(Contains(svg, "<polyline")) << svg;
   EXPECT_TRUE(NfeChartSvg(FewShot()).empty());
+  // The plotted method succeeds equally under its three seed indexes: no spread, no error bars.
+  // When seed index 1 fails where the others succeed, each point gets one (+- the population std).
+  EXPECT_FALSE(Contains(svg, "error-bar")) << svg;
+  std::vector<EpisodeRecord> spread = v;
+  for (EpisodeRecord& r : spread) {
+    if (r.seed_index == 1 && !r.policy_options.empty()) r.success = false;
+  }
+  const std::string with_bars = NfeChartSvg(spread);
+  EXPECT_TRUE(Contains(with_bars, "<path class=\"error-bar\"")) << with_bars;
   const std::vector<Table> tables = BuildTables(v, {});
   ASSERT_EQ(tables.size(), 1u);
   const std::string bars = BarChartSvg(tables[0]);

@@ -5,9 +5,9 @@
 //
 //   flow2act_action_error [--drs-global-above T] [--samples CSV] CHECKPOINT DEMOS_DIR SPLIT NFE TASK...
 //
-// --samples CSV also writes one row per sample (task, keyframe, instruction, expert, predicted and
-// pointer positions in metres): what the means hide, say whether a task's errors are one spread or
-// two clusters (the right target and a wrong one).
+// --samples CSV also writes one row per sample (task, keyframe, instruction, the expert's, the
+// predicted and the pointer's positions in metres, the expert's orientation): what the means hide,
+// say where a task's wrong answers are (experiments/flow2act_cpu_levers/turn_tap_midpoint.py).
 //
 // --drs-global-above T evaluates the same weights with FlowRAM's rule (model.drs_global_at_high_noise,
 // the crop global above noise level T) whatever the checkpoint was trained with: how much of a
@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
       samples_csv.open(samples_path);
       if (!samples_csv) throw std::runtime_error("--samples '" + samples_path + "' cannot be written");
       samples_csv << "task,keyframe,instruction,expert_x,expert_y,expert_z,predicted_x,predicted_y,predicted_z,"
-                     "pointer_x,pointer_y,pointer_z\n";
+                     "pointer_x,pointer_y,pointer_z,expert_qw,expert_qx,expert_qy,expert_qz\n";
       samples_csv.precision(9);
     }
     std::map<int, std::map<int, ErrorSums>> by_task_keyframe;
@@ -149,7 +149,8 @@ int main(int argc, char** argv) {
         for (const sim::Vec3& v : {demos.samples[i].action->position, predicted.position, pointer}) {
           samples_csv << ',' << v.x() << ',' << v.y() << ',' << v.z();
         }
-        samples_csv << '\n';
+        const sim::Quat& q = demos.samples[i].action->orientation;
+        samples_csv << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z() << '\n';
       }
     }
     std::printf("checkpoint %s (%s head, %lld steps), %s demos of %s, %d NFE%s\n", argv[1],

@@ -2,9 +2,11 @@
 // (policy/configs/*.json) and stored whole in every checkpoint. Plain C++: the CLI and the sweep
 // read configs without including libtorch.
 //
-// Defaults are the CPU scale (flow2act_cpu.json); flow2act_paper.json is the Flow2Act paper's
-// scale, and docs/flow2act.md says where values the paper leaves open come from. Every Table V
-// ablation is one switch:
+// Defaults are the paper's model at the CPU scale (experiments/flow2act_cpu/configs/flow2act_cpu.json);
+// the shipped policy/configs/flow2act_cpu*.json add the target pointer, a lever beyond the paper
+// (model.remove_table, target_pointer, pointer_residual; docs/flow2act.md); flow2act_paper.json is the
+// Flow2Act paper's scale, and docs/flow2act.md says where values the paper leaves open come from.
+// Every Table V ablation is one switch:
 //   w/o vision foundation model  model.backbone = "scratch"
 //   w/o SSD                      model.fusion.kind = "attention"
 //   w/o MeanFlow                 model.head = "flowmatch"
@@ -46,7 +48,8 @@ struct ModelConfig {
   int64_t points = 2048;    // points kept from the cameras' clouds (inside the workspace)
   int64_t geo_tokens = 64;  // farthest-point-sampled centres
   int64_t group_size = 16;  // neighbours per centre
-  // Levers beyond the paper, screened in experiments/flow2act_cpu_levers (off: the paper's model).
+  // Levers beyond the paper, screened in experiments/flow2act_cpu_levers (off: the paper's model; the
+  // shipped CPU configs turn remove_table, target_pointer and pointer_residual on).
   bool remove_table = false;      // drop cloud points within 1 cm of the table top (so tokens land on objects)
   bool image_tokens = true;       // false: no semantic tokens (points and their colour only), a diagnostic
   bool relative_spatial = false;  // SG-SSD's spatial term Phi(p - a_pos), a_pos the noisy action's position
