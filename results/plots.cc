@@ -4,7 +4,6 @@
 #include "results/tables.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -149,14 +148,8 @@ std::string NfeChartSvg(const std::vector<benchmark::EpisodeRecord>& records) {
         for (const auto& [seed, t] : seeds) per_seed[seed].push_back(100.0 * t.second / t.first);
       }
       std::vector<double> seed_means;
-      for (const auto& [seed, rates] : per_seed) {
-        double s = 0;
-        for (double v : rates) s += v;
-        seed_means.push_back(s / static_cast<double>(rates.size()));
-      }
-      double mean = 0, var = 0;
-      for (double m : seed_means) mean += m / static_cast<double>(seed_means.size());
-      for (double m : seed_means) var += (m - mean) * (m - mean) / static_cast<double>(seed_means.size());
+      for (const auto& [seed, rates] : per_seed) seed_means.push_back(Mean(rates));
+      const double mean = Mean(seed_means), sd = Std(seed_means);
       const double y = f.Y(mean);
       // Each method a little to the side of the others, so error bars at one NFE do not overlap.
       const double x = X(nfe) + 4.0 * (static_cast<double>(line) - 0.5 * static_cast<double>(data.size() - 1));
@@ -164,9 +157,8 @@ std::string NfeChartSvg(const std::vector<benchmark::EpisodeRecord>& records) {
       points += F(x);
       points += ',';
       points += F(y);
-      if (seed_means.size() > 1 && var > 0) {
-        // +- the population standard deviation over seed indexes, as the tables' "mean +- std".
-        const double sd = std::sqrt(var), lo = f.Y(std::max(0.0, mean - sd)), hi = f.Y(std::min(100.0, mean + sd));
+      if (sd > 0) {  // +- the population standard deviation over seed indexes, as the tables' cells
+        const double lo = f.Y(std::max(0.0, mean - sd)), hi = f.Y(std::min(100.0, mean + sd));
         o << "<path class=\"error-bar\" d=\"M" << F(x) << ' ' << F(lo) << " V" << F(hi) << " M" << F(x - 3) << ' '
           << F(lo) << " H" << F(x + 3) << " M" << F(x - 3) << ' ' << F(hi) << " H" << F(x + 3) << "\" stroke=\""
           << kColors[line % 10] << "\"/>\n";

@@ -15,6 +15,22 @@
 #include "benchmark/protocol.h"
 
 namespace mjbench::results {
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+
+// Population standard deviation (numpy's default, as GNFactor's compute_results uses).
+double Std(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  const double m = Mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
 namespace {
 
 using benchmark::EpisodeRecord;
@@ -31,21 +47,6 @@ struct Tally {
   double Rate() const { return episodes ? 100.0 * successes / episodes : 0.0; }
 };
 using SeedTallies = std::map<int, Tally>;
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-
-// Population standard deviation (numpy's default, as GNFactor's compute_results uses).
-double Std(const std::vector<double>& v) {
-  if (v.size() < 2) return 0;
-  const double m = Mean(v);
-  double s = 0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
 
 Cell FromSamples(const std::vector<double>& per_seed) {
   Cell c;

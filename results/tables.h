@@ -54,6 +54,11 @@ struct TableOptions {
 // results/data/paper_tables.json ($MJBENCH_RESULTS_DATA overrides the folder).
 std::string ReferenceFile();
 
+// The mean of v (0 when empty), and its population standard deviation (numpy's default, as
+// GNFactor's compute_results uses; 0 below two values): a cell's "mean +- std" over seed indexes.
+double Mean(const std::vector<double>& v);
+double Std(const std::vector<double>& v);
+
 // Row label of a record: its method, with its policy options in brackets when it has some.
 std::string RowLabel(const benchmark::EpisodeRecord& record, bool with_nfe = true);
 
