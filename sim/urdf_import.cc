@@ -93,14 +93,16 @@ std::optional<std::pair<size_t, std::string>> FirstNonUtf8(const std::string& te
       if (lead == 0xF0) second_min = 0x90;  // overlong
       if (lead == 0xF4) second_max = 0x8F;  // above U+10FFFF
     }
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%02X", lead);
-    if (length == 0) return std::make_pair(i, "byte " + std::string(hex) + ", which cannot start a UTF-8 character");
+    auto bad = [&](const std::string& what) {  // formatted only for the one byte reported
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", lead);
+      return std::make_pair(i, "byte " + std::string(hex) + ", " + what);
+    };
+    if (length == 0) return bad("which cannot start a UTF-8 character");
     for (size_t k = 1; k < length; ++k) {
       const unsigned char lo = k == 1 ? second_min : 0x80, hi = k == 1 ? second_max : 0xBF;
       if (i + k >= n || bytes[i + k] < lo || bytes[i + k] > hi) {
-        return std::make_pair(i, "byte " + std::string(hex) + ", a UTF-8 lead byte without its " +
-                                     std::to_string(length - 1) + " continuation byte(s)");
+        return bad("a UTF-8 lead byte without its " + std::to_string(length - 1) + " continuation byte(s)");
       }
     }
     i += length;
